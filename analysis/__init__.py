@@ -1,0 +1,3 @@
+"""Analyses of locomotor systems: connections, gaits, displacement, cost, optimal gaits, output."""
+
+__all__: list[str] = []

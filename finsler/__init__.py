@@ -1,0 +1,26 @@
+"""The abstract layer: SE(2), direction-dependent dissipation, piecewise connections, Finsler metrics.
+
+Nothing here knows about links; concrete bodies live in :mod:`systems`.
+"""
+
+from . import se2
+from .connection import ConeFan, PiecewiseConnection, Sector
+from .dissipation import SOLVERS, ChannelDissipation, DissipationMinimum
+from .locomotor import AbstractDissipativeLocomotor, AbstractLocomotor, SolvedState
+from .metric import AbstractFinslerMetric, PowerMetric, RiemannianMetric
+
+__all__ = [
+    "SOLVERS",
+    "AbstractDissipativeLocomotor",
+    "AbstractFinslerMetric",
+    "AbstractLocomotor",
+    "ChannelDissipation",
+    "ConeFan",
+    "DissipationMinimum",
+    "PiecewiseConnection",
+    "PowerMetric",
+    "RiemannianMetric",
+    "Sector",
+    "SolvedState",
+    "se2",
+]

@@ -1,0 +1,161 @@
+r"""Finsler metrics on shape space.
+
+One primitive is abstract, the norm :math:`F(\alpha, v)`: positively 1-homogeneous and
+convex in ``v``, not necessarily even. Everything else (squared norm, reversibility,
+asymmetry, fundamental tensor) is derived from it. :class:`PowerMetric` is the metric that
+dissipation induces, :math:`F = \sqrt{P}` (MATH.md §4); :class:`RiemannianMetric` is the
+reversible special case :math:`F^2 = v^\top G(\alpha) v`.
+"""
+
+from __future__ import annotations
+
+import abc
+
+import numpy as np
+
+from ._validation import as_float_array, broadcast_batch
+
+__all__ = ["AbstractFinslerMetric", "PowerMetric", "RiemannianMetric"]
+
+
+class AbstractFinslerMetric(abc.ABC):
+    """A Finsler metric on an ``m``-dimensional shape space."""
+
+    @property
+    @abc.abstractmethod
+    def dim(self) -> int:
+        """Dimension ``m`` of the shape space."""
+
+    @abc.abstractmethod
+    def norm(self, alpha, v):
+        r"""Finsler norm :math:`F(\alpha, v) \ge 0`, ``shape=[...]`` for inputs ``[..., m]``."""
+
+    def squared_norm(self, alpha, v):
+        r""":math:`F(\alpha, v)^2`, ``shape=[...]``."""
+        return self.norm(alpha, v) ** 2
+
+    def asymmetry(self, alpha, n_directions: int = 360):
+        r"""Largest ratio :math:`F(\alpha, v) / F(\alpha, -v)` over unit directions, ``shape=[...]``.
+
+        For ``m = 1`` the two directions are exact; for ``m = 2`` ``n_directions`` angles
+        are sampled; for larger ``m`` a fixed set of ``n_directions`` random directions.
+        A reversible metric gives 1.
+        """
+        alpha = as_float_array(alpha, "alpha", trailing=self.dim)
+        dirs = _unit_directions(self.dim, n_directions)
+        a = alpha[..., None, :]
+        ratio = self.norm(a, dirs) / self.norm(a, -dirs)
+        return np.max(ratio, axis=-1)
+
+    def is_reversible(self, alpha, rtol: float = 1e-9, n_directions: int = 360):
+        """Whether :math:`F(v) = F(-v)` at ``alpha`` (sampled directions), bool ``shape=[...]``."""
+        return self.asymmetry(alpha, n_directions) <= 1.0 + rtol
+
+    def fundamental_tensor(self, alpha, v, rel_step: float = 1e-4):
+        r"""Fundamental tensor :math:`g_{ij}(\alpha, v) = \tfrac12\,\partial^2 F^2/\partial v_i\partial v_j`.
+
+        Derived from :meth:`norm` by central differences of step ``rel_step·|v|``. Where
+        :math:`F^2` is quadratic near ``v`` (inside a cone of a piecewise-quadratic
+        dissipation) this is exact up to rounding. ``shape=[..., m, m]``.
+        """
+        m = self.dim
+        alpha = as_float_array(alpha, "alpha", trailing=m)
+        v = as_float_array(v, "v", trailing=m)
+        (alpha, v), _ = broadcast_batch(("alpha", alpha, 1), ("v", v, 1))
+        h = rel_step * np.linalg.norm(v, axis=-1, keepdims=True)
+        if np.any(h == 0):
+            raise ValueError("v must be non-zero: the fundamental tensor is not defined at v = 0")
+        eye = np.eye(m)
+        g = np.empty(v.shape + (m,))
+        for i in range(m):
+            for j in range(i, m):
+                ei, ej = eye[i] * h, eye[j] * h
+                f = [self.squared_norm(alpha, v + si * ei + sj * ej) for si, sj in _SIGNS]
+                g[..., i, j] = g[..., j, i] = (f[0] - f[1] - f[2] + f[3]) / (8 * h[..., 0] ** 2)
+        return g
+
+
+_SIGNS = ((1, 1), (1, -1), (-1, 1), (-1, -1))
+
+
+def _unit_directions(m, n):
+    if m == 1:
+        return np.array([[1.0], [-1.0]])
+    if m == 2:
+        t = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
+        return np.stack([np.cos(t), np.sin(t)], axis=-1)
+    d = np.random.default_rng(0).normal(size=(n, m))
+    return d / np.linalg.norm(d, axis=-1, keepdims=True)
+
+
+class RiemannianMetric(AbstractFinslerMetric):
+    r"""A Riemannian metric :math:`F(\alpha, v) = \sqrt{v^\top G(\alpha) v}`.
+
+    Parameters
+    ----------
+    tensor : callable
+        ``tensor(alpha)`` returns :math:`G(\alpha)`, symmetric positive definite,
+        ``shape=[..., m, m]``.
+    dim : int
+    """
+
+    def __init__(self, tensor, dim: int):
+        if not callable(tensor):
+            raise TypeError("tensor must be callable: alpha -> array of shape (..., m, m)")
+        self._tensor, self._dim = tensor, int(dim)
+
+    @property
+    def dim(self) -> int:
+        """Dimension ``m`` of the shape space."""
+        return self._dim
+
+    def norm(self, alpha, v):
+        r""":math:`\sqrt{v^\top G(\alpha) v}`, ``shape=[...]``."""
+        v = as_float_array(v, "v", trailing=self._dim)
+        g = np.asarray(self._tensor(as_float_array(alpha, "alpha", trailing=self._dim)))
+        return np.sqrt(np.maximum(np.einsum("...i,...ij,...j->...", v, g, v), 0.0))
+
+
+class PowerMetric(AbstractFinslerMetric):
+    r"""The Finsler metric of dissipated power, :math:`F(\alpha, v) = \sqrt{P(\alpha, v)}`.
+
+    Riemannian (sysplotter's power metric) when every drag channel is reversible.
+
+    Parameters
+    ----------
+    system : AbstractLocomotor
+    """
+
+    def __init__(self, system):
+        self.system = system
+
+    @property
+    def dim(self) -> int:
+        """Dimension ``m`` of the shape space."""
+        return self.system.shape_dim
+
+    def norm(self, alpha, v):
+        r""":math:`\sqrt{P(\alpha, v)}`, ``shape=[...]``."""
+        return np.sqrt(self.system.power(alpha, v))
+
+    def cone_tensor(self, alpha, pattern):
+        r"""Exact tensor :math:`G_s` with :math:`F^2 = v^\top G_s v` on the cone of ``pattern``.
+
+        :math:`G_s = \sum_k c_k^s (T_k A_s + W_k)^\top (T_k A_s + W_k)`, ``shape=[..., m, m]``.
+        Requires a dissipative system (see :class:`~finsler.locomotor.AbstractDissipativeLocomotor`).
+        """
+        conn = self.system.connection
+        m = self.dim
+        a_s = conn.cone_map(alpha, pattern)  # [..., 3, m]
+        batch = a_s.shape[:-2]
+        alpha = np.broadcast_to(as_float_array(alpha, "alpha", trailing=m), batch + (m,))
+        diss = self.system.dissipation(alpha.reshape(-1, m))
+        t, w = diss.flat_maps()
+        a_flat = np.moveaxis(a_s.reshape(-1, 3, m), 0, -1)  # [3, m, N]
+        rate_map = np.einsum("kin,ian->kan", t, a_flat) + w  # [K, m, N]
+        mask = np.zeros((diss.n_channels, t.shape[2]), dtype=bool)
+        pattern = np.broadcast_to(np.asarray(pattern), batch + (diss.asymmetric.size,))
+        mask[diss.asymmetric] = pattern.reshape(-1, diss.asymmetric.size).T
+        c = diss.pattern_coefficients(mask)
+        g = np.einsum("kn,kan,kbn->nab", c, rate_map, rate_map)
+        return g.reshape(batch + (m, m))

@@ -1,0 +1,21 @@
+"""Concrete locomotors: planar link chains with viscous or scaled drag, and presets.
+
+A new system is a subclass of :class:`finsler.AbstractDissipativeLocomotor` (or of
+:class:`finsler.AbstractLocomotor`); see the README.
+"""
+
+from .chain import FRAMES, LinkChain, LinkPoses
+from .drag import ScaledDrag, ViscousDrag
+from .presets import purcell, scaled_three_link, scaled_two_link, viscous_two_link
+
+__all__ = [
+    "FRAMES",
+    "LinkChain",
+    "LinkPoses",
+    "ScaledDrag",
+    "ViscousDrag",
+    "purcell",
+    "scaled_three_link",
+    "scaled_two_link",
+    "viscous_two_link",
+]
