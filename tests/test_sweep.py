@@ -1,0 +1,162 @@
+"""Sweeps: grid order, tidy table, errors, and the same results on every executor.
+
+The reference for the parallel executors is the in-process sweep itself (a differently
+scheduled computation of the same points), and for the grid the explicit product.
+"""
+
+import concurrent.futures
+import sys
+
+import numpy as np
+import pytest
+
+from analysis.sweep import SweepError, SweepTable, sweep
+from systems import LinkChain, ScaledDrag
+
+
+def swimmer_speed(backward, amplitude):
+    """A real analysis: forward velocity of a two-link swimmer at one state."""
+    chain = LinkChain([0.5, 0.5], ScaledDrag(forward=1.0, backward=backward, lateral=2.0))
+    xi = chain.body_velocity([amplitude], [1.0])
+    return {"vx": xi[0], "omega": xi[2], "pattern": int(chain.drag_pattern([amplitude], [1.0])[0])}
+
+
+GRID = {"backward": [1.0, 2.5, 4.0], "amplitude": [-1.0, 0.3, 1.2]}
+
+
+def test_grid_order_and_columns():
+    table = sweep(lambda a, b: a * 10 + b, {"a": [1, 2], "b": [3, 4, 5]}, progress=False)
+    assert table.columns == ("a", "b", "value")
+    # itertools.product order: last parameter fastest.
+    assert [r[:2] for r in table.rows] == [(1, 3), (1, 4), (1, 5), (2, 3), (2, 4), (2, 5)]
+    assert table.column("value").tolist() == [13, 14, 15, 23, 24, 25]
+    assert len(table) == 6
+
+
+def test_table_records_where_and_csv(tmp_path):
+    table = sweep(swimmer_speed, GRID, progress=False)
+    assert table.parameters == ("backward", "amplitude")
+    assert table.results == ("vx", "omega", "pattern")
+    rec = table.records()[4]
+    assert rec["backward"] == 2.5 and rec["amplitude"] == 0.3
+    assert rec["vx"] == swimmer_speed(2.5, 0.3)["vx"]
+    sub = table.where(backward=4.0)
+    assert len(sub) == 3 and set(sub.column("backward")) == {4.0}
+    path = tmp_path / "out.csv"
+    text = table.to_csv(path)
+    assert path.read_text() == text
+    lines = text.splitlines()
+    assert lines[0] == "backward,amplitude,vx,omega,pattern"
+    assert len(lines) == 10
+    assert float(lines[5].split(",")[2]) == rec["vx"]  # repr round-trips floats exactly
+    with pytest.raises(KeyError, match="no column 'nope'"):
+        table.column("nope")
+    with pytest.raises(KeyError, match="no column"):
+        table.where(nope=1)
+
+
+def test_array_cells_are_object_columns():
+    table = sweep(lambda k: {"v": np.arange(k)}, {"k": [1, 2]}, progress=False)
+    col = table.column("v")
+    assert col.dtype == object and col[1].tolist() == [0, 1]
+    assert "[0, 1]" in table.to_csv()
+
+
+def test_numpy_values_become_python_scalars():
+    table = sweep(lambda x: {"y": np.float64(x) * 2}, {"x": np.array([1.0, 2.0])}, progress=False)
+    assert all(type(v) is float for row in table.rows for v in row)
+
+
+def test_process_pool_equals_in_process():
+    local = sweep(swimmer_speed, GRID, progress=False)
+    with concurrent.futures.ProcessPoolExecutor(max_workers=2) as pool:
+        remote = sweep(swimmer_speed, GRID, executor=pool, progress=False)
+    assert remote == local  # bit-identical rows, in grid order
+
+
+def test_thread_pool_equals_in_process():
+    local = sweep(swimmer_speed, GRID, progress=False)
+    with concurrent.futures.ThreadPoolExecutor(max_workers=3) as pool:
+        assert sweep(swimmer_speed, GRID, executor=pool, progress=False) == local
+
+
+@pytest.mark.parametrize("processes", [False, True])
+def test_dask_cluster_equals_in_process(processes):
+    """A real Dask cluster on loopback: scheduler + workers, threads or processes."""
+    distributed = pytest.importorskip("distributed")
+    import cloudpickle
+
+    # Workers in other processes cannot import this test module: ship it by value.
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])
+    try:
+        local = sweep(swimmer_speed, GRID, progress=False)
+        with (
+            distributed.LocalCluster(
+                n_workers=2 if processes else 1,
+                threads_per_worker=1 if processes else 2,
+                processes=processes,
+                protocol="tcp://",  # real sockets on loopback, also for threads
+                host="127.0.0.1",
+                dashboard_address=None,
+            ) as cluster,
+            distributed.Client(cluster) as client,
+        ):
+            remote = sweep(swimmer_speed, GRID, executor=client.get_executor(), progress=False)
+    finally:
+        cloudpickle.unregister_pickle_by_value(sys.modules[__name__])
+    assert remote == local
+
+
+def test_progress_bar_goes_to_stderr(capsys):
+    sweep(lambda x: x, {"x": [1, 2, 3]}, description="demo")
+    err = capsys.readouterr().err
+    assert "demo" in err and "3/3" in err
+
+
+def _fails_at_two(x):
+    if x == 2:
+        raise ZeroDivisionError("boom")
+    return x
+
+
+@pytest.mark.parametrize("pool", [None, concurrent.futures.ThreadPoolExecutor])
+def test_failure_names_the_point(pool):
+    executor = pool(max_workers=2) if pool else None
+    try:
+        with pytest.raises(SweepError, match=r"ZeroDivisionError at \{'x': 2\}: boom"):
+            sweep(_fails_at_two, {"x": [1, 2, 3]}, executor=executor, progress=False)
+    finally:
+        if executor:
+            executor.shutdown()
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"function": 3, "parameters": {"x": [1]}}, TypeError, "function must be callable"),
+        ({"parameters": [1, 2]}, TypeError, "parameters must be a mapping"),
+        ({"parameters": {}}, ValueError, "at least one keyword"),
+        ({"parameters": {"x": []}}, ValueError, r"parameters\['x'\] must hold"),
+        ({"parameters": {"x": 3}}, TypeError, r"parameters\['x'\] must be a list"),
+        ({"parameters": {"x": "abc"}}, TypeError, r"parameters\['x'\] must be a list"),
+        ({"parameters": {"not a name": [1]}}, ValueError, "keyword names"),
+        ({"parameters": {"x": [1]}, "executor": "dask"}, TypeError, "executor must be"),
+    ],
+)
+def test_bad_arguments(kwargs, error, match):
+    args = {"function": lambda x: x, "progress": False, **kwargs}
+    with pytest.raises(error, match=match):
+        sweep(**args)
+
+
+def test_inconsistent_or_clashing_results():
+    with pytest.raises(ValueError, match="same names"):
+        sweep(lambda x: {"x": x}, {"x": [1]}, progress=False)
+    with pytest.raises(ValueError, match="every point must return the same names"):
+        sweep(lambda x: {"a": 1} if x else {"b": 2}, {"x": [1, 0]}, progress=False)
+
+
+def test_table_is_frozen():
+    table = SweepTable(("a",), ("value",), ((1, 2),))
+    with pytest.raises(AttributeError):
+        table.rows = ()
