@@ -1,0 +1,124 @@
+"""The conformance check: every system in systems/ passes, and broken systems are caught."""
+
+import numpy as np
+import pytest
+
+import systems
+from analysis.conformance import ConformanceError, check_system
+from finsler import AbstractLocomotor
+from systems import LinkChain, ScaledDrag, ViscousDrag
+
+
+def _preset_systems():
+    """Every preset in systems.__all__ (functions returning a system), in every frame."""
+    out = []
+    for name in systems.__all__:
+        obj = getattr(systems, name)
+        if callable(obj) and not isinstance(obj, type):
+            for frame in systems.FRAMES:
+                out.append(pytest.param(obj(frame), id=f"{name}-{frame}"))
+    return out
+
+
+CHAINS = [
+    pytest.param(LinkChain([0.2, 0.5, 0.3], ScaledDrag(1, 9, 3), frame=1), id="uneven-int-frame"),
+    pytest.param(
+        LinkChain([0.3, 0.3], [ScaledDrag(1, 4, 2), ViscousDrag(1, 2)]), id="per-link-drag"
+    ),
+    pytest.param(LinkChain([0.25] * 4, ScaledDrag(1, 4, 2), "centered"), id="four-links-even"),
+    pytest.param(LinkChain([0.2] * 5, ScaledDrag(1, 4, 2)), id="five-links-newton"),
+    pytest.param(LinkChain([1 / 6] * 6, ScaledDrag(2, 5, 7), "head"), id="six-links"),
+]
+
+
+@pytest.mark.parametrize("system", _preset_systems() + CHAINS)
+def test_every_system_passes(system):
+    report = check_system(system, raise_on_failure=False)
+    if [r.name for r in report.failures] == [
+        "cone_map"
+    ] and "cannot reshape array of size 0" in report.failures[0].message:
+        # Known core bug, reported to the lead: PiecewiseConnection.cone_map reshapes the
+        # pattern with reshape(-1, 0) and fails when a system has no asymmetric channel.
+        pytest.xfail("core: cone_map fails for systems without asymmetric channels")
+    assert report.passed, str(report)
+    assert len(report.results) == 9  # 6 generic + 3 dissipative checks ran
+
+
+def test_presets_were_found():
+    assert len(_preset_systems()) == 4 * len(systems.FRAMES)
+
+
+class _Toy(AbstractLocomotor):
+    """A correct non-dissipative locomotor: xi = (|ad|, ad, 0), P = |ad|^2."""
+
+    shape_dim = 1
+
+    def body_velocity(self, alpha, alpha_dot):
+        alpha, alpha_dot, _ = self.check_state(alpha, alpha_dot)
+        ad = alpha_dot[..., 0] * (1.0 + 0.0 * alpha[..., 0])
+        return np.stack([np.abs(ad), ad, np.zeros_like(ad)], axis=-1)
+
+    def power(self, alpha, alpha_dot):
+        alpha, alpha_dot, _ = self.check_state(alpha, alpha_dot)
+        return np.sum(alpha_dot**2, axis=-1) + 0.0 * alpha[..., 0]
+
+
+def test_a_minimal_abstract_locomotor_passes():
+    report = check_system(_Toy())
+    assert report.passed and len(report.results) == 6
+
+
+class _NotHomogeneous(_Toy):
+    def body_velocity(self, alpha, alpha_dot):
+        return super().body_velocity(alpha, alpha_dot) ** 2
+
+
+class _NegativePower(_Toy):
+    def power(self, alpha, alpha_dot):
+        return -super().power(alpha, alpha_dot)
+
+
+class _Unvalidated(_Toy):
+    def body_velocity(self, alpha, alpha_dot):
+        ad = np.asarray(alpha_dot, dtype=float)[..., :1]
+        return np.concatenate([np.abs(ad), ad, 0 * ad], axis=-1)
+
+
+class _Random(_Toy):
+    def __init__(self):
+        self.rng = np.random.default_rng()
+
+    def power(self, alpha, alpha_dot):
+        return super().power(alpha, alpha_dot) * (1 + 1e-12 * self.rng.random())
+
+
+class _BadShape(_Toy):
+    def body_velocity(self, alpha, alpha_dot):
+        return super().body_velocity(alpha, alpha_dot)[..., :2]
+
+
+@pytest.mark.parametrize(
+    ("system", "failing"),
+    [
+        (_NotHomogeneous(), {"physics", "batching"}),
+        (_NegativePower(), {"physics"}),
+        (_Unvalidated(), {"bad_input"}),
+        (_Random(), {"determinism", "physics", "batching"}),
+        (_BadShape(), {"single_state", "batching", "physics", "determinism"}),
+    ],
+)
+def test_broken_systems_are_caught(system, failing):
+    report = check_system(system, raise_on_failure=False)
+    names = {r.name for r in report.failures}
+    assert names and names <= failing, str(report)
+    with pytest.raises(ConformanceError, match="FAIL"):
+        check_system(system)
+
+
+def test_check_system_rejects_non_systems():
+    with pytest.raises(TypeError, match="system must be an AbstractLocomotor"):
+        check_system(object())
+    with pytest.raises(ValueError, match="n_states"):
+        check_system(_Toy(), n_states=1)
+    with pytest.raises(ValueError, match="alpha_scale"):
+        check_system(_Toy(), alpha_scale=-1.0)
