@@ -1,0 +1,497 @@
+r"""Exact net displacement of a gait: :math:`\dot g = g\,\xi(\alpha(t), \dot\alpha(t))` over one period.
+
+The body velocity of a non-reversible locomotor is smooth in time except where the drag pattern
+switches (for ``m = 1`` also where :math:`\dot\alpha = 0`) and where the gait's velocity jumps.
+:func:`solve_gait` therefore
+
+1. samples the *switching functions* (the rates of the direction-dependent channels at the exact
+   solution, and :math:`\dot\alpha` itself when ``m = 1``) and, in every sampling interval where
+   their sign pattern changes, **locates** the switch as the first root of the consistency margin
+   of the left pattern's cone, :math:`\min_k \sigma_k r_k(t; s_L)` (Illinois regula falsi with
+   bisection safeguard, to rounding in ``t``);
+2. integrates each switch-free segment with the sixth-order Magnus method on three
+   Gauss–Legendre nodes per step, :math:`g_{n+1} = g_n \exp\Omega_n`, using
+   :func:`finsler.se2.exp`; step sizes are halved until two successive results agree to the
+   requested tolerance;
+3. verifies that the drag pattern at every quadrature node is the pattern of its segment (a missed
+   switch is added and the run repeated).
+
+All body velocities of one pass are evaluated in a single batched call; step exponentials are
+multiplied by a balanced tree of batched :func:`finsler.se2.compose` calls.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from finsler import AbstractDissipativeLocomotor, AbstractLocomotor, se2
+from finsler._validation import as_positive_scalar
+
+from .gaits import check_gait
+
+__all__ = ["GaitSolution", "Trajectory", "net_displacement", "solve_gait", "trajectory"]
+
+# Gauss-Legendre nodes and weights on [0, 1] (order 6).
+_SQ15 = np.sqrt(15.0)
+_NODES = 0.5 + np.array([-1.0, 0.0, 1.0]) * _SQ15 / 10.0
+_WEIGHTS = np.array([5.0, 8.0, 5.0]) / 18.0
+_ORDER = 6
+# A switching function is "at zero" (its sign undetermined) below this fraction of its range.
+_ZERO_TOL = 1e-9
+# Samples at piece ends are taken this fraction of the piece inside it (one-sided values).
+_INSET = 1e-11
+_MIN_RTOL = 1e-13
+_MAX_STEPS = 2**17
+
+
+def _check_system(system):
+    if not isinstance(system, AbstractLocomotor):
+        raise TypeError(f"system must be an AbstractLocomotor, got {type(system).__name__}")
+    return system
+
+
+class _Switching:
+    """The switching functions of a (system, gait) pair, batched over times."""
+
+    def __init__(self, system, gait):
+        self.system, self.gait = system, gait
+        m = system.shape_dim
+        self.dissipative = isinstance(system, AbstractDissipativeLocomotor)
+        if self.dissipative:
+            self.asym = system.dissipation(np.zeros((1, m))).asymmetric
+        else:
+            self.asym = np.zeros(0, dtype=int)
+        self.with_rate = m == 1
+        self.n = self.asym.size + int(self.with_rate)
+
+    def _stack(self, rates, alpha_dot):
+        parts = [rates] + ([alpha_dot] if self.with_rate else [])
+        return np.concatenate(parts, axis=-1)
+
+    def from_solution(self, rates, alpha_dot):
+        """Switching values ``[N, n]`` from solved channel rates ``[N, K]``."""
+        return self._stack(rates[:, self.asym], alpha_dot)
+
+    def exact(self, t):
+        """Switching values at the exact solution at times ``t`` (``[N]``) -> ``[N, n]``."""
+        alpha, alpha_dot = self.gait.state(t)
+        if self.dissipative:
+            rates = self.system.solve(alpha, alpha_dot).rates
+        else:
+            rates = np.zeros((t.size, 0))
+        return self.from_solution(rates, alpha_dot)
+
+    def on_cone(self, t, pattern):
+        """Switching values on the cone of ``pattern`` (bool ``[N, n]``) at times ``t``."""
+        alpha, alpha_dot = self.gait.state(t)
+        rates = np.zeros((t.size, 0))
+        if self.asym.size:
+            diss = self.system.dissipation(alpha)
+            mask = np.zeros((diss.n_channels, t.size), dtype=bool)
+            mask[self.asym] = pattern[:, : self.asym.size].T
+            a = diss.cone_map(mask)  # [3, m, N]
+            xi = np.einsum("imn,nm->in", a, alpha_dot)
+            rates = diss.rates(xi, alpha_dot.T).T
+        return self.from_solution(rates, alpha_dot)
+
+
+def _margin(values, pattern):
+    """Consistency margin ``min_k sigma_k v_k`` of ``pattern``, ``shape=[N]``."""
+    signed = np.where(pattern, -values, values)
+    return np.min(signed, axis=1, initial=np.inf)
+
+
+def _locate(sw, lo, hi, pattern, t_tol):
+    """First exit time from the cone of ``pattern`` in each bracket ``(lo, hi)``.
+
+    Returns the times and a bool array marking brackets where the margin did not change sign.
+    """
+    f_lo = _margin(sw.on_cone(lo, pattern), pattern)
+    f_hi = _margin(sw.on_cone(hi, pattern), pattern)
+    bad = ~((f_lo > 0) & (f_hi < 0))
+    lo, hi, f_lo, f_hi = lo.copy(), hi.copy(), f_lo.copy(), f_hi.copy()
+    lo[bad] = hi[bad]  # leave bad brackets alone
+    side = np.zeros(lo.size, dtype=int)  # which end moved last: -1 lo, +1 hi
+    width = hi - lo
+    for _ in range(200):
+        active = (hi - lo) > t_tol
+        if not active.any():
+            break
+        idx = np.flatnonzero(active)
+        a, b, fa, fb = lo[idx], hi[idx], f_lo[idx], f_hi[idx]
+        c = b - fb * (b - a) / (fb - fa)
+        slow = (b - a) > 0.5 * width[idx]  # bracket did not halve: bisect this time
+        c = np.where(slow | ~((c > a) & (c < b)), 0.5 * (a + b), c)
+        width[idx] = b - a
+        fc = _margin(sw.on_cone(c, pattern[idx]), pattern[idx])
+        up = fc > 0
+        s = side[idx]
+        # Illinois: halve the stale end's value when the same end moves twice in a row.
+        fb = np.where(up & (s == -1), 0.5 * fb, fb)
+        fa = np.where(~up & (s == 1), 0.5 * fa, fa)
+        lo[idx] = np.where(up, c, a)
+        f_lo[idx] = np.where(up, fc, fa)
+        hi[idx] = np.where(up, b, c)
+        f_hi[idx] = np.where(up, fb, fc)
+        side[idx] = np.where(up, -1, 1)
+        exact = fc == 0
+        lo[idx[exact]] = hi[idx[exact]] = c[exact]
+    return 0.5 * (lo + hi), bad
+
+
+@dataclass(frozen=True)
+class _Segments:
+    edges: np.ndarray  # [k+1] segment boundaries from 0 to T
+    patterns: np.ndarray  # [k, n] pattern of each segment
+    known: np.ndarray  # [k] bool: pattern known (False: switching functions ~0 throughout)
+
+
+def _segments(sw, gait, n_grid, extra_samples=()):
+    """Switch-free segments of one period."""
+    period = gait.period
+    hints = np.asarray(gait.switch_hints(), dtype=float)
+    breaks = np.unique(np.concatenate([[0.0, period], hints[(hints > 0) & (hints < period)]]))
+    if sw.n == 0:
+        k = breaks.size - 1
+        return _Segments(breaks, np.zeros((k, 0), bool), np.zeros(k, bool))
+    pieces = []
+    for a, b in zip(breaks[:-1], breaks[1:], strict=True):
+        n = max(3, int(np.ceil(n_grid * (b - a) / period)) + 1)
+        inset = _INSET * (b - a)
+        pieces.append(np.linspace(a + inset, b - inset, n))
+    samples = np.concatenate(pieces + [np.asarray(extra_samples, dtype=float)])
+    t_tol = 4 * np.finfo(float).eps * period
+    scale = None
+    for _ in range(60):
+        samples = np.unique(samples)
+        piece = np.searchsorted(breaks, samples, side="right") - 1
+        values = sw.exact(samples)
+        if scale is None:
+            scale = np.max(np.abs(values), axis=0)
+        live = scale > 0
+        determined = np.all((np.abs(values) > _ZERO_TOL * scale) | ~live, axis=1)
+        pats = (values < 0) & live
+        t, p, pc = samples[determined], pats[determined], piece[determined]
+        change = np.flatnonzero(np.any(p[1:] != p[:-1], axis=1) & (pc[1:] == pc[:-1]))
+        if change.size == 0:
+            switches = np.zeros(0)
+            break
+        lo, hi = t[change], t[change + 1]
+        switches, bad = _locate(sw, lo, hi, p[change], t_tol)
+        # Accept a located switch only if the patterns on both sides of it are as bracketed.
+        mids = np.concatenate([0.5 * (lo + switches), 0.5 * (switches + hi)])
+        mv = sw.exact(mids)
+        mdet = np.all((np.abs(mv) > _ZERO_TOL * scale) | ~live, axis=1)
+        mp = (mv < 0) & live
+        nb = change.size
+        ok = (
+            ~bad
+            & mdet[:nb]
+            & mdet[nb:]
+            & np.all(mp[:nb] == p[change], axis=1)
+            & np.all(mp[nb:] == p[change + 1], axis=1)
+        )
+        if ok.all():
+            break
+        samples = np.concatenate([samples, mids[:nb][~ok], mids[nb:][~ok], 0.5 * (lo + hi)[~ok]])
+    else:
+        raise RuntimeError("could not separate the drag-pattern switches of this gait")
+    edges = np.unique(np.concatenate([breaks, switches]))
+    # Pattern of each segment: that of a determined sample inside it.
+    k = edges.size - 1
+    seg = np.clip(np.searchsorted(edges, t, side="right") - 1, 0, k - 1)
+    patterns = np.zeros((k, sw.n), dtype=bool)
+    known = np.zeros(k, dtype=bool)
+    patterns[seg] = p
+    known[seg] = True
+    return _Segments(edges, patterns, known)
+
+
+def _steps(edges, n_total, period):
+    """Equal steps on each segment, about ``n_total`` per period: ``(t0 [S], h [S], seg [S])``."""
+    lengths = np.diff(edges)
+    counts = np.maximum(1, np.ceil(n_total * lengths / period).astype(int))
+    seg = np.repeat(np.arange(lengths.size), counts)
+    first = np.cumsum(counts) - counts
+    j = np.arange(seg.size) - first[seg]
+    h = lengths[seg] / counts[seg]
+    return edges[seg] + j * h, h, seg
+
+
+def _bracket(x, y):
+    r"""Lie bracket of se(2) in the sign that suits :math:`\dot g = g\xi` (minus the matrix commutator)."""
+    wx, wy = x[..., 2], y[..., 2]
+    return np.stack(
+        [wx * y[..., 1] - wy * x[..., 1], wy * x[..., 0] - wx * y[..., 0], np.zeros_like(wx)],
+        axis=-1,
+    )
+
+
+def _magnus(xi, h):
+    r"""Sixth-order Magnus step :math:`\Omega` from body velocities at the 3 Gauss nodes.
+
+    ``xi`` is ``[S, 3 nodes, 3]``, ``h`` is ``[S]`` (Blanes, Casas & Ros 2000).
+    """
+    h = h[:, None]
+    a1 = h * xi[:, 1]
+    a2 = (_SQ15 / 3.0) * h * (xi[:, 2] - xi[:, 0])
+    a3 = (10.0 / 3.0) * h * (xi[:, 2] - 2.0 * xi[:, 1] + xi[:, 0])
+    c1 = _bracket(a1, a2)
+    c2 = -_bracket(a1, 2.0 * a3 + c1) / 60.0
+    return a1 + a3 / 12.0 + _bracket(-20.0 * a1 - a3 + c1, a2 + c2) / 240.0
+
+
+def _product(g):
+    """Ordered product ``g[0] g[1] ... g[-1]`` by a balanced tree of batched compositions."""
+    while g.shape[0] > 1:
+        if g.shape[0] % 2:
+            g = np.concatenate([g, np.zeros((1, 3))])
+        g = se2.compose(g[0::2], g[1::2])
+    return g[0]
+
+
+def _prefix(g):
+    """All prefix products ``g[0]...g[i]``, ``shape=[S, 3]`` (Hillis-Steele scan)."""
+    out = np.array(g, dtype=float)
+    d = 1
+    while d < out.shape[0]:
+        out[d:] = se2.compose(out[:-d], out[d:])
+        d *= 2
+    return out
+
+
+@dataclass(frozen=True)
+class GaitSolution:
+    r"""The converged integration of one gait period, with its quadrature data.
+
+    Attributes
+    ----------
+    displacement : ndarray, shape=[3]
+        :math:`g(T)` with :math:`g(0) = e`, in the body frame at :math:`t = 0`.
+    error_estimate : float
+        Estimated absolute error of ``displacement`` (from the last step halving).
+    scale : float
+        :math:`\int_0^T \lVert\xi\rVert\,dt`, the scale the tolerance is relative to.
+    edges : ndarray, shape=[k+1]
+        Boundaries of the switch-free segments: 0, the located switches and the gait's
+        velocity jumps, ``T`` (the steps may further split at ``extra_edges``).
+    step_start, step_size : ndarray, shape=[S]
+        The Magnus steps.
+    node_times, node_weights : ndarray, shape=[S, 3]
+        Gauss–Legendre nodes and weights (weights sum to ``T``): a quadrature rule exact to
+        order 6 on every switch-free segment.
+    body_velocity : ndarray, shape=[S, 3, 3]
+        :math:`\xi` at the nodes.
+    power : ndarray, shape=[S, 3]
+        Dissipated power at the nodes.
+    """
+
+    displacement: np.ndarray
+    error_estimate: float
+    scale: float
+    edges: np.ndarray
+    step_start: np.ndarray
+    step_size: np.ndarray
+    node_times: np.ndarray
+    node_weights: np.ndarray
+    body_velocity: np.ndarray
+    power: np.ndarray
+
+    @property
+    def switch_times(self):
+        """Interior segment boundaries, ``shape=[k-1]``."""
+        return self.edges[1:-1]
+
+    def step_exponentials(self):
+        r"""Per-step increments :math:`\exp\Omega_n`, ``shape=[S, 3]``."""
+        return se2.exp(_magnus(self.body_velocity, self.step_size))
+
+
+def _evaluate(system, sw, gait, t0, h):
+    """Body velocity, power and switching values at the Gauss nodes of the steps."""
+    times = t0[:, None] + h[:, None] * _NODES  # [S, 3]
+    alpha, alpha_dot = gait.state(times.ravel())
+    if sw.dissipative:
+        sol = system.solve(alpha, alpha_dot)
+        xi, power = sol.body_velocity, sol.power
+        values = sw.from_solution(sol.rates, alpha_dot)
+    else:
+        xi, power = system.body_velocity(alpha, alpha_dot), system.power(alpha, alpha_dot)
+        values = sw.from_solution(np.zeros((alpha.shape[0], 0)), alpha_dot)
+    s = t0.size
+    return times, xi.reshape(s, 3, 3), power.reshape(s, 3), values
+
+
+def _misplaced(segs, seg, values, scale):
+    """Node times whose pattern contradicts their segment's (a missed switch), flat indices."""
+    if values.shape[1] == 0:
+        return np.zeros(0, dtype=int)
+    live = scale > 0
+    determined = np.all((np.abs(values) > _ZERO_TOL * scale) | ~live, axis=1)
+    pats = (values < 0) & live
+    node_seg = np.repeat(seg, 3)
+    wrong = determined & segs.known[node_seg] & np.any(pats != segs.patterns[node_seg], axis=1)
+    return np.flatnonzero(wrong)
+
+
+def solve_gait(system, gait, rtol=1e-10, n_grid=64, extra_edges=None) -> GaitSolution:
+    r"""Integrate :math:`\dot g = g\xi` over one period with located switches (module docstring).
+
+    Parameters
+    ----------
+    system : AbstractLocomotor
+    gait : AbstractGait
+        Of the system's shape dimension.
+    rtol : float
+        Target error relative to :math:`\int\lVert\xi\rVert dt`, in ``[1e-13, 1)``.
+    n_grid : int
+        Samples per period used to bracket switches (refined automatically where needed).
+    extra_edges : array_like, optional
+        Additional times in ``[0, T]`` to make segment boundaries (e.g. output times).
+
+    Returns
+    -------
+    GaitSolution
+    """
+    _check_system(system)
+    check_gait(system, gait)
+    rtol = as_positive_scalar(rtol, "rtol")
+    if not _MIN_RTOL <= rtol < 1:
+        raise ValueError(f"rtol must be in [{_MIN_RTOL}, 1), got {rtol!r}")
+    if isinstance(n_grid, bool) or not isinstance(n_grid, (int, np.integer)) or n_grid < 4:
+        raise ValueError(f"n_grid must be an integer >= 4, got {n_grid!r}")
+    period = gait.period
+    sw = _Switching(system, gait)
+    extra = np.zeros(0) if extra_edges is None else np.asarray(extra_edges, dtype=float)
+    added = np.zeros(0)
+    for _ in range(10):
+        segs = _segments(sw, gait, n_grid, added)
+        edges = np.unique(np.concatenate([segs.edges, extra]))
+        seg_of_edge = np.clip(np.searchsorted(segs.edges, edges[:-1], side="right") - 1, 0, None)
+        n_total = 32
+        previous = None
+        while True:
+            t0, h, seg = _steps(edges, n_total, period)
+            times, xi, power, values = _evaluate(system, sw, gait, t0, h)
+            scale_sw = np.max(np.abs(values), axis=0, initial=0.0) if values.size else None
+            wrong = _misplaced(segs, seg_of_edge[seg], values, scale_sw)
+            if wrong.size:
+                break
+            g = _product(se2.exp(_magnus(xi, h)))
+            weights = h[:, None] * _WEIGHTS
+            scale = float(np.sum(weights * np.linalg.norm(xi, axis=-1)))
+            if previous is not None:
+                err = float(np.max(np.abs(g - previous))) / (2**_ORDER - 1)
+                if err <= rtol * scale or scale == 0.0:
+                    return GaitSolution(g, err, scale, segs.edges, t0, h, times, weights, xi, power)
+            if t0.size > _MAX_STEPS:
+                raise RuntimeError(
+                    f"net displacement did not converge to rtol={rtol} within {_MAX_STEPS} steps"
+                )
+            previous, n_total = g, 2 * n_total
+        added = np.concatenate([added, times.ravel()[wrong]])
+    raise RuntimeError("drag-pattern switches kept appearing inside segments; gait too irregular")
+
+
+def net_displacement(system, gait, rtol=1e-10):
+    r"""Net displacement of one gait period, :math:`g(T)` with :math:`g(0) = e`.
+
+    Parameters
+    ----------
+    system : AbstractLocomotor
+        Any locomotor; for dissipative ones the drag-pattern switches are located.
+    gait : AbstractGait
+        Of the system's shape dimension.
+    rtol : float
+        Target error relative to the body's path length :math:`\int\lVert\xi\rVert dt`.
+
+    Returns
+    -------
+    ndarray, shape=[3]
+        :math:`(x, y, \theta)` in the body frame at :math:`t = 0`.
+
+    Examples
+    --------
+    >>> from systems import scaled_two_link
+    >>> from analysis import SineGait, net_displacement
+    >>> g = net_displacement(scaled_two_link(), SineGait(1.0))
+    >>> bool(g[0] > 0) and abs(g[2]) < 1e-12
+    True
+    """
+    return solve_gait(system, gait, rtol).displacement
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A gait run sampled in time, for plots and recordings.
+
+    Attributes
+    ----------
+    t : ndarray, shape=[n]
+        Times from 0 to the period.
+    g : ndarray, shape=[n, 3]
+        World pose of the body frame (:math:`g(0) = e`).
+    alpha, alpha_dot : ndarray, shape=[n, m]
+        Shape and shape velocity (right-sided where the gait's velocity jumps).
+    body_velocity : ndarray, shape=[n, 3]
+    pattern : ndarray of bool, shape=[n, n_asym]
+        True where a direction-dependent channel runs backward (for a scaled
+        :class:`~systems.LinkChain`: per link, tail first); ``n_asym = 0`` for
+        reversible or non-dissipative systems.
+    power : ndarray, shape=[n]
+    switch_times : ndarray, shape=[k]
+        Located switches of the drag pattern and velocity jumps of the gait.
+    """
+
+    t: np.ndarray
+    g: np.ndarray
+    alpha: np.ndarray
+    alpha_dot: np.ndarray
+    body_velocity: np.ndarray
+    pattern: np.ndarray
+    power: np.ndarray
+    switch_times: np.ndarray
+
+
+def trajectory(system, gait, n_samples=401, rtol=1e-10) -> Trajectory:
+    """Sample a gait run at ``n_samples`` equally spaced times over one period.
+
+    Poses are integrated exactly as in :func:`net_displacement` (the sample times are added
+    as segment boundaries), so ``trajectory(...).g[-1]`` equals the net displacement.
+
+    Parameters
+    ----------
+    system : AbstractLocomotor
+    gait : AbstractGait
+    n_samples : int
+        Number of samples, >= 2, including ``t = 0`` and ``t = T``.
+    rtol : float
+        As in :func:`net_displacement`.
+
+    Returns
+    -------
+    Trajectory
+    """
+    if isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)):
+        raise TypeError(f"n_samples must be an int, got {type(n_samples).__name__}")
+    if n_samples < 2:
+        raise ValueError(f"n_samples must be >= 2, got {n_samples}")
+    _check_system(system)
+    check_gait(system, gait)
+    t = np.linspace(0.0, gait.period, n_samples)
+    sol = solve_gait(system, gait, rtol, extra_edges=t)
+    ends = _prefix(sol.step_exponentials())
+    poses = np.concatenate([np.zeros((1, 3)), ends])
+    starts = np.concatenate([sol.step_start, [gait.period]])
+    g = poses[np.searchsorted(starts, t)]
+    alpha, alpha_dot = gait.state(t)
+    if isinstance(system, AbstractDissipativeLocomotor):
+        state = system.solve(alpha, alpha_dot)
+        xi, power = state.body_velocity, state.power
+        pattern = state.rates[:, _Switching(system, gait).asym] < 0
+    else:
+        xi, power = system.body_velocity(alpha, alpha_dot), system.power(alpha, alpha_dot)
+        pattern = np.zeros((n_samples, 0), dtype=bool)
+    return Trajectory(t, g, alpha, alpha_dot, xi, pattern, power, sol.switch_times)
