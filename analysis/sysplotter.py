@@ -1,0 +1,392 @@
+r"""Interoperability with sysplotter (OSU-LRAM's GeometricSystemPlotter, MATLAB).
+
+**Sign convention.** Here the body velocity is :math:`\xi = A(\alpha)\dot\alpha`. sysplotter
+writes its local connection with the opposite sign, :math:`\xi = -A\dot\alpha`: its system files
+return ``A_num`` (= our :math:`-A`) and its ``merge_connection`` stores the vector field
+``Avec = -A_num`` (= our :math:`A`). :func:`connection_struct` writes both, with those names and
+signs, so that a file exported here plots in sysplotter the way sysplotter's own would.
+
+**Parameters.** :func:`link_chain_from_sysplotter` builds a :class:`~systems.LinkChain` from
+sysplotter's names: ``linklengths`` (relative, normalised so that they sum to ``length``),
+``drag_coefficient`` (:math:`\mu_f`), ``drag_ratio`` (:math:`\mu_{lat}/\mu_f`),
+``drag_bw_ratio`` (:math:`\mu_b/\mu_f`, 1 = reversible) and ``baseframe`` (``"com-mean"``,
+``"centered"``, ``"tail"``, ``"head"``, or a **1-based** link number as in MATLAB).
+
+**Layout of an exported file** (one struct ``s``, optionally a struct ``p``), following
+sysplotter's ``sysf_*_calc.mat`` and ``create_grids``/``evaluate_*`` names:
+
+``s.grid_range``
+    ``[min_1, max_1, ..., min_m, max_m]``;
+``s.density.eval``, ``s.density.metric_eval``
+    grid sizes per axis;
+``s.grid.eval``, ``s.grid.metric_eval``
+    cell ``{m, 1}`` of ``ndgrid`` arrays;
+``s.vecfield.eval.content.A_num``, ``...content.Avec``
+    cell ``{3, m}`` of grid arrays: sysplotter's connection (:math:`-A`) and vector field
+    (:math:`A`). For a direction-dependent (non-reversible) system there is no single
+    :math:`A`: these hold the odd part :math:`O(\alpha, e_j)` column by column, and
+    ``Avec_plus``/``Avec_minus`` hold the one-sided columns :math:`\xi(\alpha, e_j)` and
+    :math:`-\xi(\alpha, -e_j)` (all three are equal for a reversible system);
+``s.metricfield.metric_eval.content.metric``
+    cell ``{m, m}``: the power-metric tensor :math:`G` with :math:`P = \dot\alpha^\top G
+    \dot\alpha`, exact (by polarisation) for a reversible system. For a non-reversible
+    system :math:`P` is only piecewise quadratic; ``metric`` then polarises the even part
+    :math:`\tfrac12(P(v) + P(-v))` (exact on the axes, an approximation off them), and
+    ``power_plus``/``power_minus`` (cell ``{m, 1}``) hold the exact :math:`P(\alpha, \pm e_j)`;
+``s.geometry``, ``s.physics``
+    the parameters in sysplotter's names, for a :class:`~systems.LinkChain` with one drag
+    model (per-link drag has no sysplotter equivalent and is not written);
+``p.time_def``, ``p.time_full{1}``, ``p.phi_locus_full{1}.shape``
+    a gait: period ``[0, T]``, sample times ``(n, 1)`` and shapes ``(n, m)``;
+    ``p.G_locus_full{1}.G`` (poses ``(n, 3)``) and ``.S`` (cumulative metric length, by the
+    trapezoidal rule on the samples) when a trajectory is given.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import scipy.io
+
+from finsler import AbstractLocomotor
+from finsler._validation import as_float_array, as_positive_scalar
+from systems import FRAMES, LinkChain, ScaledDrag, ViscousDrag
+
+__all__ = [
+    "connection_struct",
+    "export_mat",
+    "gait_struct",
+    "link_chain_from_sysplotter",
+    "metric_struct",
+    "read_connection",
+    "sysplotter_parameters",
+]
+
+
+# ---------------------------------------------------------------------- parameters
+def link_chain_from_sysplotter(
+    linklengths,
+    drag_coefficient=1.0,
+    drag_ratio=2.0,
+    drag_bw_ratio=1.0,
+    baseframe="com-mean",
+    length=1.0,
+) -> LinkChain:
+    r"""A :class:`~systems.LinkChain` from sysplotter's ``s.geometry``/``s.physics`` names.
+
+    Parameters
+    ----------
+    linklengths : array_like, shape=[N]
+        Relative link lengths, tail first; normalised to sum to ``length``.
+    drag_coefficient : float
+        Longitudinal (forward) drag per unit length, :math:`\mu_f > 0`.
+    drag_ratio : float
+        Lateral over longitudinal drag, :math:`\mu_{lat}/\mu_f > 0`.
+    drag_bw_ratio : float
+        Backward over forward longitudinal drag, :math:`\mu_b/\mu_f > 0`; 1 gives a
+        reversible :class:`~systems.ViscousDrag`.
+    baseframe : str or int
+        ``"com-mean"``, ``"centered"``, ``"tail"``, ``"head"``, or a 1-based link number.
+    length : float
+        Total length ``s.geometry.length``.
+
+    Examples
+    --------
+    >>> chain = link_chain_from_sysplotter([1, 1], drag_ratio=2, drag_bw_ratio=4)
+    >>> chain.link_lengths.tolist(), chain.drag
+    ([0.5, 0.5], ScaledDrag(forward=1.0, backward=4.0, lateral=2.0))
+    """
+    rel = as_float_array(linklengths, "linklengths")
+    if rel.ndim != 1 or rel.size < 2 or np.any(rel <= 0):
+        raise ValueError(
+            f"linklengths must be a list of at least 2 positive numbers, got {rel.tolist()}"
+        )
+    mu_f = as_positive_scalar(drag_coefficient, "drag_coefficient")
+    lat = as_positive_scalar(drag_ratio, "drag_ratio") * mu_f
+    bw = as_positive_scalar(drag_bw_ratio, "drag_bw_ratio") * mu_f
+    total = as_positive_scalar(length, "length")
+    if bw == mu_f:
+        drag = ViscousDrag(longitudinal=mu_f, lateral=lat)
+    else:
+        drag = ScaledDrag(forward=mu_f, backward=bw, lateral=lat)
+    return LinkChain(total * rel / rel.sum(), drag, _frame_from_baseframe(baseframe, rel.size))
+
+
+def _frame_from_baseframe(baseframe, n_links):
+    if isinstance(baseframe, str):
+        if baseframe not in FRAMES:
+            raise ValueError(
+                f"baseframe must be one of {list(FRAMES)} or a 1-based link number, got "
+                f"{baseframe!r}"
+            )
+        return baseframe
+    if isinstance(baseframe, bool) or not isinstance(baseframe, (int, np.integer, float)):
+        raise TypeError(
+            f"baseframe must be a string or a 1-based link number, got {type(baseframe).__name__}"
+        )
+    if baseframe != int(baseframe) or not 1 <= baseframe <= n_links:
+        raise ValueError(
+            f"baseframe link number must be an integer in [1, {n_links}] (sysplotter counts "
+            f"links from 1), got {baseframe!r}"
+        )
+    return int(baseframe) - 1
+
+
+def sysplotter_parameters(chain: LinkChain) -> dict:
+    """The inverse of :func:`link_chain_from_sysplotter`: ``{"geometry": ..., "physics": ...}``.
+
+    Raises ``ValueError`` for per-link drag, which sysplotter cannot express.
+    """
+    if not isinstance(chain, LinkChain):
+        raise TypeError(f"chain must be a LinkChain, got {type(chain).__name__}")
+    drag = chain.drag
+    if not isinstance(drag, (ViscousDrag, ScaledDrag)):
+        raise ValueError("chain has per-link drag, which sysplotter's parameters cannot express")
+    frame = chain.frame if isinstance(chain.frame, str) else float(chain.frame + 1)
+    return {
+        "geometry": {
+            "type": "n-link chain",
+            "linklengths": chain.link_lengths / chain.total_length,
+            "length": chain.total_length,
+            "baseframe": frame,
+        },
+        "physics": {
+            "drag_coefficient": drag.forward,
+            "drag_ratio": drag.lateral / drag.forward,
+            "drag_bw_ratio": drag.backward / drag.forward,
+        },
+    }
+
+
+# ---------------------------------------------------------------------- grids
+def _check_axes(axes, m):
+    if isinstance(axes, np.ndarray) and axes.ndim == 1 and m == 1:
+        axes = [axes]
+    if not isinstance(axes, (list, tuple)) or len(axes) != m:
+        raise ValueError(f"axes must be a list of {m} 1-D arrays (one per shape variable)")
+    out = []
+    for i, ax in enumerate(axes):
+        arr = as_float_array(ax, f"axes[{i}]")
+        if arr.ndim != 1 or arr.size < 2 or np.any(np.diff(arr) <= 0):
+            raise ValueError(f"axes[{i}] must be 1-D, increasing, with at least 2 values")
+        out.append(arr)
+    return out
+
+
+def _ndgrid(axes):
+    """Grid arrays (MATLAB ``ndgrid`` order) and the flat states ``[n_points, m]``."""
+    grids = np.meshgrid(*axes, indexing="ij")
+    return grids, np.stack([g.ravel() for g in grids], axis=-1)
+
+
+def _cell(arrays, shape):
+    cell = np.empty(shape, dtype=object)
+    for index in np.ndindex(shape):
+        cell[index] = arrays[index]
+    return cell
+
+
+def _grid_fields(axes, name):
+    grids, _ = _ndgrid(axes)
+    return {
+        "grid_range": np.array([[a[0], a[-1]] for a in axes]).ravel(),
+        "density": {name: np.array([a.size for a in axes], dtype=float)},
+        "grid": {name: _cell({(i, 0): g for i, g in enumerate(grids)}, (len(axes), 1))},
+    }
+
+
+def _check_system(system):
+    if not isinstance(system, AbstractLocomotor):
+        raise TypeError(f"system must be an AbstractLocomotor, got {type(system).__name__}")
+
+
+def connection_struct(system, axes) -> dict:
+    """The sysplotter ``s`` fields for the connection on a grid (see module docstring).
+
+    Parameters
+    ----------
+    system : AbstractLocomotor
+    axes : sequence of m 1-D arrays
+        Grid values of each shape variable (``ndgrid`` of them).
+
+    Returns
+    -------
+    dict
+        ``grid_range``, ``density.eval``, ``grid.eval`` and ``vecfield.eval``.
+    """
+    _check_system(system)
+    m = system.shape_dim
+    axes = _check_axes(axes, m)
+    grids, alpha = _ndgrid(axes)
+    eye = np.eye(m)
+    plus = system.body_velocity(alpha[:, None, :], eye)  # [n, m (direction), 3]
+    minus = -system.body_velocity(alpha[:, None, :], -eye)
+    shape = grids[0].shape
+
+    def field(cols):
+        return _cell(
+            {(i, j): cols[:, j, i].reshape(shape) for i in range(3) for j in range(m)}, (3, m)
+        )
+
+    odd = 0.5 * (plus + minus)
+    out = _grid_fields(axes, "eval")
+    out["vecfield"] = {
+        "eval": {
+            "type": "eval",
+            "content": {
+                "A_num": field(-odd),
+                "Avec": field(odd),
+                "Avec_plus": field(plus),
+                "Avec_minus": field(minus),
+            },
+        }
+    }
+    return out
+
+
+def metric_struct(system, axes) -> dict:
+    """The sysplotter ``s`` fields for the power metric on a grid (see module docstring)."""
+    _check_system(system)
+    m = system.shape_dim
+    axes = _check_axes(axes, m)
+    grids, alpha = _ndgrid(axes)
+    shape = grids[0].shape
+    eye = np.eye(m)
+    a = alpha[:, None, :]
+    p_plus, p_minus = system.power(a, eye), system.power(a, -eye)  # [n, m]
+    even_axis = 0.5 * (p_plus + p_minus)
+    g = np.empty((alpha.shape[0], m, m))
+    for i in range(m):
+        g[:, i, i] = even_axis[:, i]
+        for j in range(i + 1, m):
+            v = eye[i] + eye[j]
+            even_sum = 0.5 * (system.power(alpha, v) + system.power(alpha, -v))
+            g[:, i, j] = g[:, j, i] = 0.5 * (even_sum - even_axis[:, i] - even_axis[:, j])
+    out = _grid_fields(axes, "metric_eval")
+    content = {
+        "metric": _cell(
+            {(i, j): g[:, i, j].reshape(shape) for i in range(m) for j in range(m)}, (m, m)
+        ),
+        "power_plus": _cell({(i, 0): p_plus[:, i].reshape(shape) for i in range(m)}, (m, 1)),
+        "power_minus": _cell({(i, 0): p_minus[:, i].reshape(shape) for i in range(m)}, (m, 1)),
+    }
+    out["metricfield"] = {"metric_eval": {"type": "metric_eval", "content": content}}
+    return out
+
+
+def gait_struct(gait, n_samples: int = 200, trajectory=None) -> dict:
+    """The sysplotter ``p`` struct for a gait (see module docstring).
+
+    Parameters
+    ----------
+    gait : AbstractGait
+        Sampled at ``n_samples`` times over one period (both ends included), unless
+        ``trajectory`` is given.
+    n_samples : int
+    trajectory : Trajectory, optional
+        From :func:`analysis.integrate.trajectory`; its samples, poses and power are used.
+    """
+    period = as_positive_scalar(gait.period, "gait.period")
+    if trajectory is None:
+        if (
+            isinstance(n_samples, bool)
+            or not isinstance(n_samples, (int, np.integer))
+            or n_samples < 2
+        ):
+            raise ValueError(f"n_samples must be an integer >= 2, got {n_samples!r}")
+        t = np.linspace(0.0, period, n_samples)
+        alpha = np.asarray(gait(t)).reshape(t.size, -1)
+    else:
+        t, alpha = np.asarray(trajectory.t), np.asarray(trajectory.alpha)
+    out = {
+        "time_def": np.array([0.0, period]),
+        "phi_res": float(t.size),
+        "time_full": _cell({(0, 0): t[:, None]}, (1, 1)),
+        "phi_locus_full": _cell({(0, 0): {"shape": alpha}}, (1, 1)),
+    }
+    if trajectory is not None:
+        f = np.sqrt(np.asarray(trajectory.power))
+        s = np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(t))])
+        locus = {"G": np.asarray(trajectory.g), "S": s[:, None]}
+        out["G_locus_full"] = _cell({(0, 0): locus}, (1, 1))
+    return out
+
+
+def export_mat(path, system, axes, gait=None, metric_axes=None, trajectory=None, n_samples=200):
+    """Write a connection grid, a metric grid and optionally a gait to a ``.mat`` file.
+
+    Parameters
+    ----------
+    path : str or Path
+        Output file (``.mat``, MATLAB 5 format, readable by ``load`` in MATLAB).
+    system : AbstractLocomotor
+    axes : sequence of m 1-D arrays
+        Connection grid (``s.grid.eval``).
+    gait : AbstractGait, optional
+        Written as struct ``p``.
+    metric_axes : sequence of m 1-D arrays, optional
+        Metric grid (``s.grid.metric_eval``); defaults to ``axes``.
+    trajectory : Trajectory, optional
+        Poses and cost along ``gait`` (see :func:`gait_struct`).
+    n_samples : int
+        Gait samples when no trajectory is given.
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    s = connection_struct(system, axes)
+    metric = metric_struct(system, axes if metric_axes is None else metric_axes)
+    s["grid"].update(metric["grid"])
+    s["density"].update(metric["density"])
+    s["metricfield"] = metric["metricfield"]
+    if isinstance(system, LinkChain):
+        try:
+            s.update(sysplotter_parameters(system))
+        except ValueError:
+            pass  # per-link drag: no sysplotter parameters to write
+    data = {"s": s}
+    if gait is not None:
+        data["p"] = gait_struct(gait, n_samples, trajectory)
+    path = Path(path)
+    scipy.io.savemat(path, data, oned_as="column", do_compression=True)
+    return path
+
+
+def read_connection(path):
+    r"""Read a connection grid from a sysplotter-style ``.mat`` (ours or sysplotter's).
+
+    Reads ``s.grid.eval`` and ``s.vecfield.eval.content.Avec`` and returns it in this
+    package's sign convention (:math:`\xi = A\dot\alpha`; ``Avec`` already has it).
+
+    Returns
+    -------
+    grids : list of ndarray
+        The ``ndgrid`` arrays, one per shape variable.
+    A : ndarray, shape=[*grid, 3, m]
+    """
+    try:
+        data = scipy.io.loadmat(Path(path), squeeze_me=False, struct_as_record=False)
+    except (OSError, ValueError, scipy.io.matlab.MatReadError) as exc:
+        raise ValueError(f"path {str(path)!r} is not a readable .mat file ({exc})") from None
+    try:
+        s = data["s"][0, 0]
+        grid_cell = s.grid[0, 0].eval
+        avec = s.vecfield[0, 0].eval[0, 0].content[0, 0].Avec
+    except (KeyError, AttributeError, IndexError):
+        raise ValueError(
+            f"path {str(path)!r} has no s.grid.eval and s.vecfield.eval.content.Avec"
+        ) from None
+    grids = [np.asarray(grid_cell[i, 0], dtype=float) for i in range(grid_cell.shape[0])]
+    m = len(grids)
+    shape = grids[0].shape
+    a = np.empty(shape + (3, m))
+    for i in range(3):
+        for j in range(m):
+            a[..., i, j] = np.asarray(avec[i, j], dtype=float).reshape(shape)
+    if m == 1:  # MATLAB stores a 1-D grid as a column
+        grids = [g.reshape(-1) for g in grids]
+        a = a.reshape(-1, 3, 1)
+    return grids, a
