@@ -5,7 +5,7 @@ Nothing here knows about links; concrete bodies live in :mod:`systems`.
 
 from . import se2
 from .connection import ConeFan, PiecewiseConnection, Sector
-from .dissipation import SOLVERS, ChannelDissipation, DissipationMinimum
+from .dissipation import SOLVERS, ChannelDissipation, ChannelState, DissipationMinimum
 from .locomotor import AbstractDissipativeLocomotor, AbstractLocomotor, SolvedState
 from .metric import AbstractFinslerMetric, PowerMetric, RiemannianMetric
 
@@ -15,6 +15,7 @@ __all__ = [
     "AbstractFinslerMetric",
     "AbstractLocomotor",
     "ChannelDissipation",
+    "ChannelState",
     "ConeFan",
     "DissipationMinimum",
     "PiecewiseConnection",

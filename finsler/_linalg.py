@@ -1,9 +1,9 @@
-"""Closed-form solves of many small symmetric 3×3 systems.
+"""Closed-form solves of many small linear systems, component-first.
 
-Arrays are component-first: a batch of symmetric matrices is ``(6, N)`` holding
-``(m00, m01, m02, m11, m12, m22)``, a batch of vectors is ``(3, N)``. Each entry is a
-contiguous length-``N`` array, so every step below is one vectorised numpy operation;
-this beats ``np.linalg.solve`` on stacked 3×3 systems, which calls LAPACK once per matrix.
+A batch of symmetric 3×3 matrices is ``(6, N)`` holding ``(m00, m01, m02, m11, m12, m22)``,
+a batch of vectors is ``(3, N)``. Each entry is a contiguous length-``N`` array, so every
+step below is one vectorised numpy operation; this beats ``np.linalg.solve`` on stacked
+3×3 systems, which calls LAPACK once per matrix.
 """
 
 from __future__ import annotations
@@ -31,25 +31,60 @@ def sym_matvec(m, x):
     )
 
 
-def sym_solve(m, rhs):
-    """Solve ``M x = rhs`` for packed symmetric ``m`` ``(6, N)``; ``rhs`` is ``(3, N)`` or ``(3, k, N)``.
+def sym_inverse(m):
+    """Packed inverse of packed symmetric ``m`` ``(6, N)``, by the adjugate.
 
-    Uses the adjugate: exact up to rounding for the well-conditioned positive-definite
-    matrices that drag produces.
+    Exact up to rounding for the well-conditioned positive-definite matrices that drag
+    produces.
     """
     a, b, c, d, e, f = m
     c00 = d * f - e * e
     c01 = c * e - b * f
     c02 = b * e - c * d
-    c11 = a * f - c * c
-    c12 = b * c - a * e
-    c22 = a * d - b * b
     inv_det = 1.0 / (a * c00 + b * c01 + c * c02)
-    r0, r1, r2 = rhs[0], rhs[1], rhs[2]
     return np.stack(
         [
-            (c00 * r0 + c01 * r1 + c02 * r2) * inv_det,
-            (c01 * r0 + c11 * r1 + c12 * r2) * inv_det,
-            (c02 * r0 + c12 * r1 + c22 * r2) * inv_det,
+            c00 * inv_det,
+            c01 * inv_det,
+            c02 * inv_det,
+            (a * f - c * c) * inv_det,
+            (b * c - a * e) * inv_det,
+            (a * d - b * b) * inv_det,
         ]
     )
+
+
+def sym_solve(m, rhs):
+    """Solve ``M x = rhs`` for packed symmetric ``m`` ``(6, N)`` and ``rhs`` ``(3, N)``."""
+    return sym_matvec(sym_inverse(m), rhs)
+
+
+def spd_solve(s, rhs):
+    """Solve ``S x = rhs`` for a small symmetric positive-definite ``S``, by Cholesky.
+
+    Parameters
+    ----------
+    s : list of list of ndarray
+        ``s[i][j]`` for ``j <= i`` (lower triangle), each ``shape=[N]``; size ``a``.
+    rhs : list of ndarray
+        ``a`` arrays of ``shape=[N]``.
+
+    Returns
+    -------
+    list of ndarray
+        ``a`` arrays of ``shape=[N]``.
+    """
+    size = len(rhs)
+    low = [[None] * size for _ in range(size)]
+    for j in range(size):
+        diag = s[j][j] - sum(low[j][k] ** 2 for k in range(j))
+        low[j][j] = np.sqrt(diag)
+        for i in range(j + 1, size):
+            low[i][j] = (s[i][j] - sum(low[i][k] * low[j][k] for k in range(j))) / low[j][j]
+    y = [None] * size
+    for i in range(size):
+        y[i] = (rhs[i] - sum(low[i][k] * y[k] for k in range(i))) / low[i][i]
+    x = [None] * size
+    for i in reversed(range(size)):
+        x[i] = (y[i] - sum(low[k][i] * x[k] for k in range(i + 1, size))) / low[i][i]
+    return x

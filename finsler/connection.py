@@ -100,7 +100,9 @@ class PiecewiseConnection:
         alpha = np.broadcast_to(alpha, batch + (m,)).reshape(-1, m)
         diss = self.system.dissipation(alpha)
         mask = np.zeros((diss.n_channels, alpha.shape[0]), dtype=bool)
-        mask[asym] = np.broadcast_to(pattern, batch + (asym.size,)).reshape(-1, asym.size).T
+        mask[asym] = (
+            np.broadcast_to(pattern, batch + (asym.size,)).reshape(alpha.shape[0], asym.size).T
+        )
         a = diss.cone_map(mask)  # [3, m, N]
         return np.moveaxis(a, -1, 0).reshape(batch + (3, m))
 

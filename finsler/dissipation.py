@@ -13,15 +13,22 @@ and dissipates :math:`\tfrac12 c_k r_k^2` with :math:`c_k = c_k^+` when :math:`r
 is strictly convex and :math:`C^1` in the body velocity :math:`\xi` (both halves of a channel
 have value and slope 0 at :math:`r=0`), so low-Reynolds force balance
 :math:`\partial D/\partial\xi = 0` has exactly one solution, the minimiser of ``D``
-(MATH.md §2). :class:`ChannelDissipation` finds it exactly, by either of two methods:
+(MATH.md §2). :class:`ChannelState` finds it exactly, by either of two methods. Both split
+``D`` into a *base* quadratic, every channel at its smaller coefficient
+:math:`\underline c_k = \min(c_k^+, c_k^-)`, plus the *excess*
+:math:`\tfrac12\delta_j r_j^2`, :math:`\delta_j = |c_j^+ - c_j^-|`, of each asymmetric channel
+``j`` that runs on its larger side.
 
 ``"enumerate"``
-    solve the linear system of every sign pattern of the asymmetric channels and keep the
-    self-consistent one (:math:`2^n` solves; best for few asymmetric channels);
+    with :math:`P = M_b^{-1}` the inverse of the base normal matrix, the asymmetric rates
+    obey :math:`(I + H\Delta_J) r = r^0` with :math:`H = T_a P T_a^\top` and
+    :math:`r^0` the rates of the base solution; for each of the :math:`2^n` excess sets
+    ``J`` this is an :math:`|J|\times|J|` positive-definite solve (Schur complement), and
+    the self-consistent set is kept. Best for few asymmetric channels.
 ``"newton"``
-    semismooth Newton with an Armijo line search on ``D``: each step is the exact solve of
-    the current pattern, and it stops when that solve is self-consistent (finite
-    termination; no enumeration, for long bodies).
+    semismooth Newton with an Armijo line search on ``D``, started at the base solution:
+    each step is the exact solve of the current pattern, and it stops when that solve is
+    self-consistent (finite termination; no enumeration, for long bodies).
 
 Both return the solution of a self-consistent pattern's linear system, i.e. the exact
 minimiser up to rounding. Layout: maps are *batch-last*, ``body_map`` of shape
@@ -35,25 +42,45 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._linalg import SYM_INDEX, sym_matvec, sym_outer, sym_solve
+from ._linalg import SYM_INDEX, spd_solve, sym_inverse, sym_matvec, sym_outer, sym_solve
 from ._validation import check_choice
 
-__all__ = ["SOLVERS", "ChannelDissipation", "DissipationMinimum"]
+__all__ = ["SOLVERS", "ChannelDissipation", "ChannelState", "DissipationMinimum"]
 
 SOLVERS = ("auto", "enumerate", "newton")
 
-# "auto" enumerates up to this many asymmetric channels (2**4 = 16 linear solves).
-_ENUMERATE_MAX = 4
-# A pattern is self-consistent when no rate has the wrong sign by more than this
+# "auto" enumerates up to this many asymmetric channels. Measured by
+# benchmarks/bench_core.py (see BENCHMARKS.md): enumerate is faster than newton per state
+# for chains of up to 4 scaled links and slower from 5 on (2^n Schur solves per state).
+ENUMERATE_MAX = 4
+# A Newton pattern is self-consistent when no rate has the wrong sign by more than this
 # fraction of the state's rate scale (rounding at a switching surface, where both
 # neighbouring patterns give the same velocity).
 _CONSISTENCY_TOL = 1e-11
 _NEWTON_MAX_ITER = 100
 
 
+def _check_coefficients(forward, backward, n_channels):
+    out = []
+    for name, c in (("forward", forward), ("backward", backward)):
+        c = np.asarray(c, dtype=float)
+        if c.shape != (n_channels,):
+            raise ValueError(f"{name} must have shape ({n_channels},), got {c.shape}")
+        if not np.all(np.isfinite(c)) or np.any(c <= 0):
+            raise ValueError(f"{name} coefficients must be finite and > 0")
+        out.append(c)
+    return out
+
+
+def _coefficients(forward, backward, rates):
+    """Coefficient each channel uses at ``rates`` (``shape=[K, ...]``)."""
+    fw = forward.reshape((-1,) + (1,) * (rates.ndim - 1))
+    return np.where(rates >= 0, fw, backward.reshape(fw.shape))
+
+
 @dataclass(frozen=True)
 class DissipationMinimum:
-    """The exact minimiser of a :class:`ChannelDissipation`, batch-last.
+    """The exact minimiser of a :class:`ChannelState`, batch-last.
 
     Attributes
     ----------
@@ -71,7 +98,62 @@ class DissipationMinimum:
     @property
     def power(self):
         r"""Dissipated power :math:`P = \sum_k c_k r_k^2 = 2D`, ``shape=[N]``."""
-        return np.einsum("kn,kn->n", self.coefficients, self.rates**2)
+        return np.einsum("kn,kn,kn->n", self.coefficients, self.rates, self.rates)
+
+
+@dataclass(frozen=True)
+class ChannelState:
+    r"""The channels at a flat batch of states: body map and the rates due to shape change.
+
+    This is all the minimiser needs; :meth:`ChannelDissipation.at` builds it, and a
+    locomotor may build it directly (without the full ``shape_map``) for speed.
+
+    Parameters
+    ----------
+    body_map : ndarray, shape=[K, 3, N]
+        :math:`T`: channel rates per unit body velocity.
+    shape_rates : ndarray, shape=[K, N]
+        :math:`W\dot\alpha`: channel rates due to the shape velocity.
+    forward, backward : ndarray, shape=[K]
+        :math:`c^\pm > 0`.
+    """
+
+    body_map: np.ndarray
+    shape_rates: np.ndarray
+    forward: np.ndarray
+    backward: np.ndarray
+
+    def __post_init__(self):
+        t, w = self.body_map, self.shape_rates
+        if t.ndim != 3 or t.shape[1] != 3:
+            raise ValueError(f"body_map must have shape [K, 3, N], got {t.shape}")
+        if w.shape != (t.shape[0], t.shape[2]):
+            raise ValueError(
+                f"shape_rates must have shape {(t.shape[0], t.shape[2])}, got {w.shape}"
+            )
+        cf, cb = _check_coefficients(self.forward, self.backward, t.shape[0])
+        object.__setattr__(self, "forward", cf)
+        object.__setattr__(self, "backward", cb)
+
+    def body_velocity(self, solver: str = "auto"):
+        r"""Exact minimiser :math:`\xi^*`, ``shape=[3, N]``.
+
+        Parameters
+        ----------
+        solver : {"auto", "enumerate", "newton"}
+            ``"auto"`` enumerates up to ``ENUMERATE_MAX`` asymmetric channels.
+        """
+        check_choice(solver, "solver", SOLVERS)
+        problem = _Problem(self.body_map, self.shape_rates, self.forward, self.backward)
+        if solver == "auto":
+            solver = "enumerate" if problem.n_asym <= ENUMERATE_MAX else "newton"
+        return problem.enumerate() if solver == "enumerate" else problem.newton()
+
+    def minimize(self, solver: str = "auto") -> DissipationMinimum:
+        """Exact minimiser with its channel rates and coefficients."""
+        xi = self.body_velocity(solver)
+        r = np.einsum("kin,in->kn", self.body_map, xi) + self.shape_rates
+        return DissipationMinimum(xi, r, _coefficients(self.forward, self.backward, r))
 
 
 @dataclass(frozen=True)
@@ -97,19 +179,13 @@ class ChannelDissipation:
 
     def __post_init__(self):
         t, w = np.asarray(self.body_map), np.asarray(self.shape_map)
-        cf = np.asarray(self.forward, dtype=float)
-        cb = np.asarray(self.backward, dtype=float)
         if t.ndim < 2 or t.shape[1] != 3:
             raise ValueError(f"body_map must have shape [K, 3, ...], got {t.shape}")
         if w.ndim < 2 or w.shape[0] != t.shape[0] or w.shape[2:] != t.shape[2:]:
             raise ValueError(
                 f"shape_map must have shape [K, m, ...] matching body_map {t.shape}, got {w.shape}"
             )
-        for name, c in (("forward", cf), ("backward", cb)):
-            if c.shape != (t.shape[0],):
-                raise ValueError(f"{name} must have shape ({t.shape[0]},), got {c.shape}")
-            if not np.all(np.isfinite(c)) or np.any(c <= 0):
-                raise ValueError(f"{name} coefficients must be finite and > 0")
+        cf, cb = _check_coefficients(self.forward, self.backward, t.shape[0])
         object.__setattr__(self, "forward", cf)
         object.__setattr__(self, "backward", cb)
 
@@ -142,9 +218,7 @@ class ChannelDissipation:
 
     def coefficients(self, rates):
         """Coefficient each channel uses at ``rates`` (``shape=[K, ...]``)."""
-        fw = self.forward.reshape((-1,) + (1,) * (rates.ndim - 1))
-        bw = self.backward.reshape(fw.shape)
-        return np.where(rates >= 0, fw, bw)
+        return _coefficients(self.forward, self.backward, rates)
 
     def rates(self, body_velocity, shape_velocity):
         r"""Channel rates :math:`T\xi + W\dot\alpha`, batch-last ``[K, ...]``.
@@ -175,13 +249,22 @@ class ChannelDissipation:
         n = t.shape[2]
         mask = np.broadcast_to(backward_mask, (self.n_channels,) + self.batch_shape)
         c = self.pattern_coefficients(mask.reshape(self.n_channels, n))
-        m_s = np.einsum("kn,kin,kjn->ijn", c, t, t)
-        packed = np.stack([m_s[i, j] for i, j in SYM_INDEX])
-        b_s = np.einsum("kn,kin,kan->ian", c, t, w)
-        a = -sym_solve(packed, b_s)
+        packed = np.stack([np.einsum("kn,kn,kn->n", c, t[:, i], t[:, j]) for i, j in SYM_INDEX])
+        inverse = sym_inverse(packed)
+        cols = [
+            sym_matvec(inverse, np.einsum("kn,kin,kn->in", c, t, w[:, a]))
+            for a in range(w.shape[1])
+        ]
+        a = -np.stack(cols, axis=1)
         return a.reshape((3, self.shape_dim) + self.batch_shape)
 
     # ------------------------------------------------------------------ minimiser
+    def at(self, shape_velocity) -> ChannelState:
+        """The channel state at batch-last shape velocities ``[m, ...]`` (flattened)."""
+        t, w = self.flat_maps()
+        ad = np.asarray(shape_velocity, dtype=float).reshape(self.shape_dim, t.shape[2])
+        return ChannelState(t, np.einsum("kan,an->kn", w, ad), self.forward, self.backward)
+
     def minimize(self, shape_velocity, solver: str = "auto") -> DissipationMinimum:
         r"""Exact body velocity :math:`\xi^* = \arg\min_\xi D(\xi)`, flattened batch-last.
 
@@ -197,86 +280,104 @@ class ChannelDissipation:
             With ``N = prod(batch_shape)`` columns.
         """
         check_choice(solver, "solver", SOLVERS)
-        t, w = self.flat_maps()
-        n = t.shape[2]
-        ad = np.asarray(shape_velocity, dtype=float).reshape(self.shape_dim, n)
-        wr = np.einsum("kan,an->kn", w, ad)  # rate of each channel due to shape change
-        asym = self.asymmetric
-        if solver == "auto":
-            solver = "enumerate" if asym.size <= _ENUMERATE_MAX else "newton"
-        problem = _Problem(t, wr, self.forward, self.backward, asym)
-        xi = problem.enumerate() if solver == "enumerate" else problem.newton()
-        r = np.einsum("kin,in->kn", t, xi) + wr
-        return DissipationMinimum(xi, r, self.coefficients(r))
+        return self.at(shape_velocity).minimize(solver)
 
 
 class _Problem:
-    """One batch of minimisations, flat and component-first; split by channel symmetry."""
+    """One flat batch of minimisations, split into a base quadratic and asymmetric excesses."""
 
-    def __init__(self, t, wr, forward, backward, asym):
+    def __init__(self, t, wr, forward, backward):
         self.t, self.wr = t, wr
-        self.asym = asym
-        self.sym = np.setdiff1d(np.arange(t.shape[0]), asym)
-        self.cf, self.cb = forward[asym], backward[asym]
-        self.c_sym = forward[self.sym]
-        ts, ws = t[self.sym], wr[self.sym]
-        # Fixed part of the normal equations, from the symmetric channels.
-        m0 = np.einsum("k,kin,kjn->ijn", self.c_sym, ts, ts)
-        self.m0 = np.stack([m0[i, j] for i, j in SYM_INDEX])
-        self.b0 = np.einsum("k,kin,kn->in", self.c_sym, ts, ws)
+        asym = np.flatnonzero(forward != backward)
+        self.n_asym = asym.size
+        low = np.minimum(forward, backward)
+        # Base normal equations M_b xi + b_b = 0 of every channel at its smaller coefficient.
+        root = np.sqrt(low)
+        u = t * root[:, None, None]
+        s = wr * root[:, None]
+        self.m_base = np.stack([np.einsum("kn,kn->n", u[:, i], u[:, j]) for i, j in SYM_INDEX])
+        self.b_base = np.einsum("kin,kn->in", u, s)
+        self.p_base = sym_inverse(self.m_base)
+        self.x_base = sym_matvec(self.p_base, self.b_base)  # base solution is -x_base
         self.ta, self.wa = t[asym], wr[asym]
-        self.outer = [sym_outer(tj) for tj in self.ta]  # t_j t_jᵀ of each asymmetric channel
-        self.scale = np.max(np.abs(wr), axis=0, initial=0.0)
+        self.delta = np.abs(backward - forward)[asym]
+        # +1 where the excess is on the backward (r < 0) side, -1 where on the forward side.
+        self.side = np.where(backward[asym] > forward[asym], 1.0, -1.0)
 
-    def _normal_equations(self, backward, cols):
-        m = self.m0[:, cols].copy()
-        b = self.b0[:, cols].copy()
-        for j in range(self.asym.size):
-            c = np.where(backward[j], self.cb[j], self.cf[j])
-            m += c * self.outer[j][:, cols]
-            b += c * self.ta[j][:, cols] * self.wa[j][cols]
-        return m, b
+    # ------------------------------------------------------------------ enumerate
+    def enumerate(self):
+        n_asym = self.n_asym
+        if n_asym == 0:
+            return -self.x_base
+        y = [sym_matvec(self.p_base, tj) for tj in self.ta]  # P t_j
+        r0 = [
+            wj - np.einsum("in,in->n", tj, self.x_base)
+            for tj, wj in zip(self.ta, self.wa, strict=True)
+        ]
+        h = [[np.einsum("in,in->n", self.ta[j], y[i]) for j in range(i + 1)] for i in range(n_asym)]
+        sr0 = [side * r for side, r in zip(self.side, r0, strict=True)]
+        best_viol = np.maximum(-np.min(sr0, axis=0), 0.0)  # empty excess set
+        best_g = [np.zeros_like(r) for r in r0]
+        for code in range(1, 2**n_asym):
+            excess = [j for j in range(n_asym) if (code >> j) & 1]
+            s = [[h[i][j] for j in excess[: p + 1]] for p, i in enumerate(excess)]
+            for p, i in enumerate(excess):
+                s[p][p] = s[p][p] + 1.0 / self.delta[i]
+            g = spd_solve(s, [r0[i] for i in excess])
+            viol = None
+            for j in range(n_asym):
+                r = r0[j] - sum(
+                    h[max(i, j)][min(i, j)] * gi for i, gi in zip(excess, g, strict=True)
+                )
+                wrong = self.side[j] * r if j in excess else -self.side[j] * r
+                viol = wrong if viol is None else np.maximum(viol, wrong)
+            viol = np.maximum(viol, 0.0)
+            better = viol < best_viol
+            best_viol = np.where(better, viol, best_viol)
+            g_full = dict(zip(excess, g, strict=True))
+            for j in range(n_asym):
+                best_g[j] = (
+                    np.where(better, g_full[j], best_g[j])
+                    if j in g_full
+                    else np.where(better, 0.0, best_g[j])
+                )
+        xi = self.x_base + sum(yj * gj for yj, gj in zip(y, best_g, strict=True))
+        return -xi
 
-    def _solve(self, backward, cols=slice(None)):
-        """Exact minimiser of pattern ``backward`` (bool ``[n_asym, n]``) on columns ``cols``."""
-        m, b = self._normal_equations(backward, cols)
-        return -sym_solve(m, b)
-
-    def _asym_rates(self, xi, cols=slice(None)):
+    # ------------------------------------------------------------------ newton
+    def _asym_rates(self, xi, cols):
         return np.einsum("jin,in->jn", self.ta[:, :, cols], xi) + self.wa[:, cols]
 
-    @staticmethod
-    def _violation(rates, backward):
-        """Largest wrong-sign rate of a pattern (0 when self-consistent)."""
-        wrong = np.where(backward, rates, -rates)
+    def _excess(self, rates):
+        """True where an asymmetric channel runs on its larger-coefficient side."""
+        return self.side[:, None] * rates < 0
+
+    def _pattern_system(self, excess, cols):
+        m = self.m_base[:, cols]
+        b = self.b_base[:, cols]
+        for j in range(self.n_asym):
+            c = np.where(excess[j], self.delta[j], 0.0)
+            tj = self.ta[j][:, cols]
+            m = m + c * sym_outer(tj)
+            b = b + (c * self.wa[j][cols]) * tj
+        return m, b
+
+    def _violation(self, rates, excess):
+        """Largest wrong-sign rate of an excess pattern (0 when self-consistent)."""
+        sr = self.side[:, None] * rates
+        wrong = np.where(excess, sr, -sr)
         return np.max(np.maximum(wrong, 0.0), axis=0, initial=0.0)
 
-    def enumerate(self):
-        n_asym, n = self.asym.size, self.t.shape[2]
-        best = best_viol = None
-        for code in range(2**n_asym):
-            bits = np.array([(code >> j) & 1 for j in range(n_asym)], dtype=bool)
-            backward = np.broadcast_to(bits[:, None], (n_asym, n))
-            xi = self._solve(backward)
-            viol = self._violation(self._asym_rates(xi), backward)
-            if best is None:
-                best, best_viol = xi, viol
-            else:
-                better = viol < best_viol
-                best = np.where(better, xi, best)
-                best_viol = np.minimum(viol, best_viol)
-        return best
-
     def _value(self, xi, cols):
-        """Dissipation ``D`` at ``xi`` on columns ``cols``."""
-        r = np.einsum("kin,in->kn", self.t[:, :, cols], xi) + self.wr[:, cols]
-        ra = r[self.asym]
-        ca = np.where(ra < 0, self.cb[:, None], self.cf[:, None])
-        return 0.5 * (self.c_sym @ r[self.sym] ** 2 + np.sum(ca * ra**2, axis=0))
+        """``D(xi)`` up to a constant per state, on columns ``cols``."""
+        quad = 0.5 * np.sum(xi * sym_matvec(self.m_base[:, cols], xi), axis=0)
+        lin = np.sum(self.b_base[:, cols] * xi, axis=0)
+        r = self._asym_rates(xi, cols)
+        extra = np.where(self._excess(r), self.delta[:, None], 0.0)
+        return quad + lin + 0.5 * np.sum(extra * r**2, axis=0)
 
-    def _line_search(self, xi, xs, backward, cols):
+    def _line_search(self, xi, xs, m, b, cols):
         """Armijo backtracking from ``xi`` toward the pattern solution ``xs``."""
-        m, b = self._normal_equations(backward, cols)
         d = xs - xi
         slope = np.sum((sym_matvec(m, xi) + b) * d, axis=0)  # < 0: d is a descent direction
         d0 = self._value(xi, cols)
@@ -292,23 +393,25 @@ class _Problem:
         return xi + step * d
 
     def newton(self):
-        n_asym, n = self.asym.size, self.t.shape[2]
-        if n_asym == 0:
-            return self._solve(np.zeros((0, n), dtype=bool))
-        xi = self._solve(np.zeros((n_asym, n), dtype=bool))  # start: every channel forward
+        n = self.t.shape[2]
+        xi = -self.x_base
+        if self.n_asym == 0:
+            return xi
+        scale = np.max(np.abs(self.wr), axis=0, initial=0.0)
         out = np.empty_like(xi)
         active = np.arange(n)
         for _ in range(_NEWTON_MAX_ITER):
-            backward = self._asym_rates(xi, active) < 0
-            xs = self._solve(backward, active)
-            viol = self._violation(self._asym_rates(xs, active), backward)
-            done = viol <= _CONSISTENCY_TOL * self.scale[active]
+            excess = self._excess(self._asym_rates(xi, active))
+            m, b = self._pattern_system(excess, active)
+            xs = -sym_solve(m, b)
+            viol = self._violation(self._asym_rates(xs, active), excess)
+            done = viol <= _CONSISTENCY_TOL * scale[active]
             out[:, active[done]] = xs[:, done]
             keep = ~done
             if not keep.any():
                 return out
-            active, xi, xs, backward = active[keep], xi[:, keep], xs[:, keep], backward[:, keep]
-            xi = self._line_search(xi, xs, backward, active)
+            active, xi, xs = active[keep], xi[:, keep], xs[:, keep]
+            xi = self._line_search(xi, xs, m[:, keep], b[:, keep], active)
         raise RuntimeError(
             f"semismooth Newton did not converge for {active.size} state(s) in "
             f"{_NEWTON_MAX_ITER} iterations; use solver='enumerate'"

@@ -13,13 +13,18 @@ their linear maps) is derived from the same primitive.
 from __future__ import annotations
 
 import abc
+from dataclasses import dataclass
 
 import numpy as np
 
-from ._validation import as_float_array, broadcast_batch
-from .dissipation import ChannelDissipation, DissipationMinimum
+from ._validation import as_float_array, broadcast_batch, check_choice
+from .dissipation import SOLVERS, ChannelDissipation, ChannelState
 
 __all__ = ["AbstractDissipativeLocomotor", "AbstractLocomotor", "SolvedState"]
+
+# States solved per block: small enough that every temporary stays in cache, large enough
+# that numpy call overhead is negligible (measured by benchmarks/bench_core.py).
+CHUNK = 8192
 
 
 class AbstractLocomotor(abc.ABC):
@@ -61,8 +66,9 @@ class AbstractLocomotor(abc.ABC):
         return alpha, alpha_dot, batch
 
 
+@dataclass(frozen=True)
 class SolvedState:
-    """The exact solution at a batch of states, with its batch shape restored.
+    """The exact solution at a batch of states.
 
     Attributes
     ----------
@@ -72,33 +78,66 @@ class SolvedState:
     power : ndarray, shape=[...]
     """
 
-    __slots__ = ("body_velocity", "power", "rates")
-
-    def __init__(self, minimum: DissipationMinimum, batch: tuple):
-        self.body_velocity = np.moveaxis(minimum.body_velocity, 0, -1).reshape(batch + (3,))
-        self.rates = np.moveaxis(minimum.rates, 0, -1).reshape(batch + (-1,))
-        self.power = minimum.power.reshape(batch)
+    body_velocity: np.ndarray
+    rates: np.ndarray
+    power: np.ndarray
 
 
 class AbstractDissipativeLocomotor(AbstractLocomotor):
     """A locomotor whose dissipation is a sum of one-sided quadratic channels.
 
     Subclasses provide :attr:`shape_dim` and :meth:`dissipation`; body velocity, power,
-    drag channels, the piecewise connection and the Finsler metric all follow.
+    drag channels, the piecewise connection and the Finsler metric all follow. A subclass
+    may also override :meth:`channel_state` with a faster direct construction.
     """
 
     @abc.abstractmethod
     def dissipation(self, alpha) -> ChannelDissipation:
         """The channels at shapes ``alpha`` (``shape=[N, m]``, validated), batch-last ``[.., N]``."""
 
+    def channel_state(self, alpha, alpha_dot) -> ChannelState:
+        """Channels at validated flat states ``alpha``, ``alpha_dot`` (``shape=[N, m]``)."""
+        return self.dissipation(alpha).at(alpha_dot.T)
+
+    def _solve_flat(self, alpha, alpha_dot, solver, outputs):
+        """Solve flat states block by block; ``outputs`` names what to return."""
+        check_choice(solver, "solver", SOLVERS)
+        n = alpha.shape[0]
+        out = {}
+        for start in range(0, max(n, 1), CHUNK):
+            block = slice(start, start + CHUNK)
+            state = self.channel_state(alpha[block], alpha_dot[block])
+            if outputs == ("body_velocity",):
+                parts = {"body_velocity": state.body_velocity(solver).T}
+            else:
+                minimum = state.minimize(solver)
+                parts = {
+                    "body_velocity": minimum.body_velocity.T,
+                    "rates": minimum.rates.T,
+                    "power": minimum.power,
+                }
+            for name in outputs:
+                part = parts[name]
+                if name not in out:
+                    out[name] = np.empty((n,) + part.shape[1:])
+                out[name][block] = part
+        return out
+
     def solve(self, alpha, alpha_dot, solver: str = "auto") -> SolvedState:
         """Exact minimiser of the dissipation at each state (see :class:`SolvedState`)."""
         alpha, alpha_dot, batch = self.check_state(alpha, alpha_dot)
         m = self.shape_dim
-        flat_alpha = alpha.reshape(-1, m)
-        diss = self.dissipation(flat_alpha)
-        minimum = diss.minimize(alpha_dot.reshape(-1, m).T, solver=solver)
-        return SolvedState(minimum, batch)
+        out = self._solve_flat(
+            alpha.reshape(-1, m),
+            alpha_dot.reshape(-1, m),
+            solver,
+            ("body_velocity", "rates", "power"),
+        )
+        return SolvedState(
+            out["body_velocity"].reshape(batch + (3,)),
+            out["rates"].reshape(batch + out["rates"].shape[-1:]),
+            out["power"].reshape(batch),
+        )
 
     def body_velocity(self, alpha, alpha_dot, solver: str = "auto"):
         r"""Exact body velocity :math:`\xi^* = \arg\min_\xi D(\xi; \alpha, \dot\alpha)`.
@@ -114,11 +153,19 @@ class AbstractDissipativeLocomotor(AbstractLocomotor):
         -------
         ndarray, shape=[..., 3]
         """
-        return self.solve(alpha, alpha_dot, solver).body_velocity
+        alpha, alpha_dot, batch = self.check_state(alpha, alpha_dot)
+        m = self.shape_dim
+        out = self._solve_flat(
+            alpha.reshape(-1, m), alpha_dot.reshape(-1, m), solver, ("body_velocity",)
+        )
+        return out["body_velocity"].reshape(batch + (3,))
 
     def power(self, alpha, alpha_dot, solver: str = "auto"):
         r"""Dissipated power :math:`P = \sum_k c_k r_k^2 \ge 0` at the solution, ``shape=[...]``."""
-        return self.solve(alpha, alpha_dot, solver).power
+        alpha, alpha_dot, batch = self.check_state(alpha, alpha_dot)
+        m = self.shape_dim
+        out = self._solve_flat(alpha.reshape(-1, m), alpha_dot.reshape(-1, m), solver, ("power",))
+        return out["power"].reshape(batch)
 
     @property
     def connection(self):

@@ -4,14 +4,13 @@ A new system is a subclass of :class:`finsler.AbstractDissipativeLocomotor` (or 
 :class:`finsler.AbstractLocomotor`); see the README.
 """
 
-from .chain import FRAMES, LinkChain, LinkPoses
+from .chain import FRAMES, LinkChain
 from .drag import ScaledDrag, ViscousDrag
 from .presets import purcell, scaled_three_link, scaled_two_link, viscous_two_link
 
 __all__ = [
     "FRAMES",
     "LinkChain",
-    "LinkPoses",
     "ScaledDrag",
     "ViscousDrag",
     "purcell",

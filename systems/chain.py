@@ -16,47 +16,19 @@ link's x-axis points toward the head; joint ``k`` has angle
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
-from finsler import AbstractDissipativeLocomotor, ChannelDissipation
+from finsler import AbstractDissipativeLocomotor, ChannelDissipation, ChannelState, se2
 from finsler._validation import as_float_array
 
 from .drag import ScaledDrag, ViscousDrag
 
-__all__ = ["FRAMES", "LinkChain", "LinkPoses"]
+__all__ = ["FRAMES", "LinkChain"]
 
 FRAMES = ("com-mean", "centered", "tail", "head")
 
 _DRAG_TYPES = (ViscousDrag, ScaledDrag)
-
-
-@dataclass(frozen=True)
-class LinkPoses:
-    """Link poses and their shape derivatives relative to the tail link, batch-last.
-
-    Attributes
-    ----------
-    theta : ndarray, shape=[N, ...]
-        Link angles.
-    centre : ndarray, shape=[N, 2, ...]
-        Link centres.
-    joint : ndarray, shape=[N-1, 2, ...]
-        Joint positions.
-    """
-
-    theta: np.ndarray
-    centre: np.ndarray
-    joint: np.ndarray
-
-
-_S = np.array([[0.0, -1.0], [1.0, 0.0]])  # rotation by +90°
-
-
-def _perp(p):
-    """Rotate batch-last 2-vectors ``[2, ...]`` by +90°."""
-    return np.stack([-p[1], p[0]])
 
 
 class LinkChain(AbstractDissipativeLocomotor):
@@ -111,7 +83,9 @@ class LinkChain(AbstractDissipativeLocomotor):
         lat = np.array([d.lateral for d in drags])
         self._forward = np.concatenate([L * [d.forward for d in drags], L * lat, lat * L**3 / 12])
         self._backward = np.concatenate([L * [d.backward for d in drags], L * lat, lat * L**3 / 12])
-        self._frame_weights = self._frame_spec(self.frame, lengths)
+        self._phi_map, self._centre_map = self._frame_maps(
+            *self._frame_spec(self.frame, lengths), lengths
+        )
 
     # ------------------------------------------------------------------ set-up
     @staticmethod
@@ -146,6 +120,26 @@ class LinkChain(AbstractDissipativeLocomotor):
             pos_w[k] = ang_w[k] = 1.0
         return pos_w, offset, ang_w
 
+    @staticmethod
+    def _frame_maps(pos_w, offset, ang_w, lengths):
+        r"""Fixed matrices :math:`\Phi` ``[N, m]`` and :math:`G` ``[N, N]`` of the body frame.
+
+        Link ``i`` is at angle :math:`\theta_i = \sum_{k<i}\alpha_k` from the tail link and
+        the body frame at :math:`\bar\theta = \sum_i w_i\theta_i`, so
+        :math:`\varphi_i = \theta_i - \bar\theta = \sum_k ([i>k] - \sum_{l>k} w_l)\alpha_k`.
+        Centre ``i`` is :math:`\sum_j \Gamma_{ij} e_j` from the tail centre
+        (:math:`\Gamma_{ij} = L_j/2` for ``j = 0 < i`` or ``0 < j = i``, :math:`L_j` for
+        ``0 < j < i``) and the frame point :math:`\sum_l p_l(\Gamma_{lj} + o_l[l=j]) e_j`.
+        """
+        n = lengths.size
+        i, k = np.meshgrid(np.arange(n), np.arange(n - 1), indexing="ij")
+        tail_weight = np.array([ang_w[j + 1 :].sum() for j in range(n - 1)])
+        phi_map = (i > k) - tail_weight[None, :]
+        i, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+        gamma = lengths[None, :] / 2 * ((j < i).astype(float) + ((0 < j) & (j <= i)))
+        frame_point = pos_w @ gamma + pos_w * offset
+        return phi_map, gamma - frame_point[None, :]
+
     # ------------------------------------------------------------------ geometry
     @property
     def shape_dim(self) -> int:
@@ -167,97 +161,79 @@ class LinkChain(AbstractDissipativeLocomotor):
         """True when every link's forward and backward drag are equal."""
         return bool(np.all(self._forward == self._backward))
 
-    def _tail_poses(self, alpha):
-        """Link poses relative to the tail link's frame; ``alpha`` is ``[m, ...]``."""
-        L = self.link_lengths
-        zero = np.zeros(alpha.shape[1:])
-        theta = np.concatenate([zero[None], np.cumsum(alpha, axis=0)])
-        e = np.stack([np.cos(theta), np.sin(theta)], axis=1)  # [N, 2, ...]
-        half = (L / 2).reshape((-1, 1) + (1,) * (alpha.ndim - 1)) * e
-        joint = np.cumsum(2 * half, axis=0)[:-1] - half[0]  # tail link centred at the origin
-        centre = np.concatenate([np.zeros_like(half[:1]), joint + half[1:]])
-        return LinkPoses(theta, centre, joint)
+    def _body_geometry(self, alpha):
+        r"""Link directions and centres in the body frame, batch-last.
 
-    def body_frame(self, alpha):
-        """Pose of the body frame in the tail link's frame, ``shape=[..., 3]``."""
-        alpha = as_float_array(alpha, "alpha", trailing=self.shape_dim)
-        a = np.moveaxis(alpha, -1, 0)
-        poses = self._tail_poses(a)
-        p, th = self._frame_pose(poses)
-        return np.moveaxis(np.concatenate([p, th[None]]), 0, -1)
+        ``alpha`` is ``[n, m]``; returns ``(cos φ, sin φ, q_x, q_y)``, each ``[N, n]``, with
+        :math:`\varphi_i` the angle of link ``i`` and :math:`q_i` its centre relative to the
+        body frame. Both are linear in fixed matrices: :math:`\varphi = \Phi\alpha` and
+        :math:`q_i = \sum_j G_{ij} (\cos\varphi_j, \sin\varphi_j)`.
+        """
+        phi = self._phi_map @ alpha.T
+        c, s = np.cos(phi), np.sin(phi)
+        return c, s, self._centre_map @ c, self._centre_map @ s
 
-    def _frame_pose(self, poses):
-        pos_w, offset, ang_w = self._frame_weights
-        e = np.stack([np.cos(poses.theta), np.sin(poses.theta)], axis=1)
-        points = poses.centre + offset.reshape((-1, 1) + (1,) * (e.ndim - 2)) * e
-        p = np.tensordot(pos_w, points, axes=(0, 0))
-        th = np.tensordot(ang_w, poses.theta, axes=(0, 0))
-        return p, th
+    def _shape_rates(self, c, s, alpha_dot):
+        r"""Channel rates due to shape velocity ``alpha_dot`` (``[m, n]``) with the body fixed.
+
+        Link ``j`` turns at :math:`\dot\varphi_j = (\Phi\dot\alpha)_j` relative to the body,
+        so link centre ``i`` moves at :math:`\sum_j G_{ij}\dot\varphi_j (-\sin\varphi_j,
+        \cos\varphi_j)`; its longitudinal and lateral rates are that velocity in the link's frame.
+        """
+        n = self.n_links
+        turn = self._phi_map @ alpha_dot
+        ux = -(self._centre_map @ (turn * s))
+        uy = self._centre_map @ (turn * c)
+        out = np.empty((3 * n,) + turn.shape[1:])
+        out[:n] = c * ux + s * uy
+        out[n : 2 * n] = c * uy - s * ux
+        out[2 * n :] = turn
+        return out
+
+    def _body_map(self, c, s, qx, qy):
+        """Channel rates per unit body velocity, ``[3N, 3, n]`` (MATH.md §1: ``Ad`` of each link)."""
+        n = self.n_links
+        t = np.empty((3, n, 3) + c.shape[1:])
+        t[0, :, 0], t[0, :, 1], t[0, :, 2] = c, s, qx * s - qy * c
+        t[1, :, 0], t[1, :, 1], t[1, :, 2] = -s, c, qx * c + qy * s
+        t[2, :, :2], t[2, :, 2] = 0.0, 1.0
+        return t.reshape((3 * n, 3) + c.shape[1:])
 
     def link_poses(self, alpha):
         """Pose of every link in the body frame, ``shape=[..., N, 3]`` (tail first)."""
         alpha = as_float_array(alpha, "alpha", trailing=self.shape_dim)
-        a = np.moveaxis(alpha, -1, 0)
-        poses = self._tail_poses(a)
-        pb, thb = self._frame_pose(poses)
-        c, s = np.cos(thb), np.sin(thb)
-        d = poses.centre - pb[None]
-        x = c * d[:, 0] + s * d[:, 1]
-        y = -s * d[:, 0] + c * d[:, 1]
-        out = np.stack([x, y, poses.theta - thb[None]])  # [3, N, ...]
-        return np.moveaxis(out, (0, 1), (-1, -2))
+        flat = alpha.reshape(-1, self.shape_dim)
+        phi = self._phi_map @ flat.T
+        c, s = np.cos(phi), np.sin(phi)
+        out = np.stack([self._centre_map @ c, self._centre_map @ s, phi], axis=-1)  # [N, n, 3]
+        return np.moveaxis(out, 0, 1).reshape(alpha.shape[:-1] + (self.n_links, 3))
+
+    def body_frame(self, alpha):
+        """Pose of the body frame in the tail link's frame, ``shape=[..., 3]``."""
+        return se2.inverse(self.link_poses(alpha)[..., 0, :])
 
     # ------------------------------------------------------------------ dissipation
+    def channel_state(self, alpha, alpha_dot) -> ChannelState:
+        """Channels at flat states ``[n, m]``, built directly (no ``shape_map``)."""
+        c, s, qx, qy = self._body_geometry(alpha)
+        return ChannelState(
+            self._body_map(c, s, qx, qy),
+            self._shape_rates(c, s, alpha_dot.T),
+            self._forward,
+            self._backward,
+        )
+
     def dissipation(self, alpha) -> ChannelDissipation:
-        """Channels of every link at shapes ``alpha`` (``[N_states, m]``).
+        """Channels of every link at shapes ``alpha`` (``[n, m]``).
 
         Channel order: longitudinal of links 0..N−1, then lateral, then rotational.
         """
-        a = np.ascontiguousarray(alpha.T)  # [m, n]
-        n_links, m = self.n_links, self.shape_dim
-        poses = self._tail_poses(a)
-        pos_w, offset, ang_w = self._frame_weights
-        pb, thb = self._frame_pose(poses)
-        cb, sb = np.cos(thb), np.sin(thb)
-        e = np.stack([np.cos(poses.theta), np.sin(poses.theta)], axis=1)
-        points = poses.centre + offset[:, None, None] * e
-
-        # Shape derivatives: joint k rotates every link distal to it about the joint.
-        dpb = np.zeros((m, 2) + a.shape[1:])  # ∂(frame position)/∂α_k, tail frame
-        dthb = np.array([ang_w[k + 1 :].sum() for k in range(m)])
-        for k in range(m):
-            lever = points[k + 1 :] - poses.joint[k][None]
-            dpb[k] = _perp(np.tensordot(pos_w[k + 1 :], lever, axes=(0, 0)))
-
-        # Link centre relative to the body frame, in body coordinates: q_i.
-        d = poses.centre - pb[None]
-        qx = cb * d[:, 0] + sb * d[:, 1]
-        qy = -sb * d[:, 0] + cb * d[:, 1]
-        phi = poses.theta - thb[None]
-        cphi, sphi = np.cos(phi), np.sin(phi)
-
-        body_map = np.zeros((3, n_links, 3) + a.shape[1:])
-        body_map[0] = np.stack([cphi, sphi, qx * sphi - qy * cphi], axis=1)
-        body_map[1] = np.stack([-sphi, cphi, qx * cphi + qy * sphi], axis=1)
-        body_map[2, :, 2] = 1.0
-
-        shape_map = np.zeros((3, n_links, m) + a.shape[1:])
-        for k in range(m):
-            # ∂(link centre − frame)/∂α_k in the tail frame, then in body coordinates,
-            # minus the frame's own rotation carried by q_i.
-            distal = (np.arange(n_links) > k)[:, None, None]
-            lever = _perp(np.moveaxis(poses.centre - poses.joint[k][None], 1, 0))
-            dd = np.moveaxis(lever, 0, 1) * distal - dpb[k][None]
-            ux = cb * dd[:, 0] + sb * dd[:, 1] + dthb[k] * qy
-            uy = -sb * dd[:, 0] + cb * dd[:, 1] - dthb[k] * qx
-            shape_map[0, :, k] = ux * cphi + uy * sphi
-            shape_map[1, :, k] = -ux * sphi + uy * cphi
-            shape_map[2, :, k] = distal[:, 0] - dthb[k]
+        c, s, qx, qy = self._body_geometry(alpha)
+        m = self.shape_dim
+        unit = np.eye(m)[:, :, None] * np.ones(c.shape[1:])  # [m (direction), m, n]
+        shape_map = np.stack([self._shape_rates(c, s, e) for e in unit], axis=1)
         return ChannelDissipation(
-            body_map.reshape((3 * n_links, 3) + a.shape[1:]),
-            shape_map.reshape((3 * n_links, m) + a.shape[1:]),
-            self._forward,
-            self._backward,
+            self._body_map(c, s, qx, qy), shape_map, self._forward, self._backward
         )
 
     # ------------------------------------------------------------------ link-level results
