@@ -1,0 +1,93 @@
+r"""Energy, Finsler length, cost of transport and efficiency of a gait (MATH.md §4-5).
+
+Over one period, with the dissipated power :math:`P(\alpha, \dot\alpha)` and the Finsler metric
+:math:`F = \sqrt P`,
+
+.. math:: E = \int_0^T P\,dt, \qquad \ell = \int_0^T F\,dt \quad (\text{re-pacing invariant}),
+          \qquad E \ge \ell^2 / T,
+
+with equality for constant power. Both are integrated with the same switch-located
+Gauss–Legendre rule as the displacement (:func:`~analysis.solve_gait`). Because :math:`F` is
+not reversible in general, the reversed gait can cost differently; :func:`gait_cost` reports both.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .gaits import check_gait
+from .integrate import _check_system, solve_gait
+
+__all__ = ["GaitCost", "gait_cost"]
+
+
+@dataclass(frozen=True)
+class GaitCost:
+    r"""Cost of one gait period.
+
+    Attributes
+    ----------
+    displacement : ndarray, shape=[3]
+        Net displacement (as :func:`~analysis.net_displacement`).
+    energy : float
+        :math:`\int_0^T P\,dt`.
+    metric_length : float
+        :math:`\int_0^T \sqrt P\,dt`.
+    period : float
+    cost_of_transport : float
+        Energy per net distance :math:`\lVert(x, y)\rVert`; ``inf`` when the net distance is
+        below the integration error (no net motion).
+    efficiency : float
+        Net x-displacement per metric length (sysplotter's convention).
+    reversed : GaitCost or None
+        The same numbers for the reversed gait (``None`` on the reversed result itself).
+    """
+
+    displacement: np.ndarray
+    energy: float
+    metric_length: float
+    period: float
+    cost_of_transport: float
+    efficiency: float
+    reversed: GaitCost | None = None
+
+    @property
+    def min_energy(self) -> float:
+        r"""Least energy over re-pacings of the same path in the same period, :math:`\ell^2/T`."""
+        return self.metric_length**2 / self.period
+
+
+def _cost(system, gait, rtol, reversed_cost=None):
+    sol = solve_gait(system, gait, rtol)
+    w = sol.node_weights
+    power = np.maximum(sol.power, 0.0)  # rounding can leave -1e-20 where P = 0
+    energy = float(np.sum(w * power))
+    length = float(np.sum(w * np.sqrt(power)))
+    g = sol.displacement
+    distance = float(np.hypot(g[0], g[1]))
+    moved = distance > 10.0 * sol.error_estimate + 1e-14 * sol.scale
+    cot = energy / distance if moved else np.inf
+    eff = float(g[0]) / length if length > 0 else 0.0
+    return GaitCost(g, energy, length, gait.period, cot, eff, reversed_cost)
+
+
+def gait_cost(system, gait, rtol=1e-10) -> GaitCost:
+    """Energy, Finsler length, cost of transport and efficiency of a gait and of its reverse.
+
+    Parameters
+    ----------
+    system : AbstractLocomotor
+    gait : AbstractGait
+    rtol : float
+        Tolerance of the underlying integration (:func:`~analysis.net_displacement`).
+
+    Returns
+    -------
+    GaitCost
+        With ``reversed`` holding the reversed gait's cost.
+    """
+    _check_system(system)
+    check_gait(system, gait)
+    return _cost(system, gait, rtol, _cost(system, gait.reversed(), rtol))
