@@ -1,0 +1,477 @@
+r"""Height functions of a 2-D shape space: constraint curvature plus the even part's line density.
+
+For a reversible system the connection is linear in the shape velocity,
+:math:`\xi = A(\alpha)\dot\alpha`, and sysplotter's *height functions* are the components of
+its constraint curvature. For direction-dependent drag the connection
+:math:`A(\alpha, \tau)` is only positively 1-homogeneous in the tangent :math:`\tau`
+(piecewise linear on the cones of its fan, MATH.md §3), so Stokes' theorem cannot be applied
+to it directly. This module splits it exactly into a 1-form and a remainder:
+
+.. math::
+
+    A(\alpha, \tau) = L(\alpha)\,\tau + N(\alpha, \tau),\qquad
+    L(\alpha) = \frac1\pi \int_0^{2\pi} A(\alpha, e_\phi)\, e_\phi^\top\, d\phi,
+    \quad e_\phi = (\cos\phi, \sin\phi).
+
+:math:`L` is the first angular harmonic of :math:`A` (a ``3×2`` matrix field, a genuine
+1-form; :math:`L = A` when the system is reversible). Because the even part
+:math:`E(\alpha,\tau) = \tfrac12(A(\alpha,\tau) + A(\alpha,-\tau))` has only even harmonics,
+:math:`L` is also the first harmonic of the odd part :math:`O`, and the *line density*
+:math:`N = A - L\tau = E + (O - L\tau)` is the even part plus the odd part's higher (3rd, 5th,
+…) harmonics. For any simple closed loop :math:`\partial\Omega` traversed counter-clockwise,
+with unit tangent :math:`\tau` and arclength :math:`s` in the :math:`(\alpha_1, \alpha_2)`
+plane, the first-order net displacement (MATH.md §5) is then exactly
+
+.. math::
+
+    \oint_{\partial\Omega} A(\alpha, d\alpha)
+    = \iint_\Omega dL\; d\alpha_1\, d\alpha_2 + \oint_{\partial\Omega} N(\alpha, \tau)\, ds,
+    \qquad dL = \partial_1 L_{\cdot 2} - \partial_2 L_{\cdot 1}.
+
+So :math:`dL` (the *curl height function*, per body component ``x, y, θ``) is an area density
+and :math:`N` a direction-dependent line density; a clockwise loop flips the sign of the area
+term but not of the line term's even part. A retraced (zero-area) path moves by
+:math:`2\int E\, ds`, the effect of scales. The Lie-bracket-corrected total
+
+.. math:: DA = dL + [L_{\cdot 1}, L_{\cdot 2}],\qquad [X, Y] = (\omega_Y v_{y,X} - \omega_X v_{y,Y},\;
+          \omega_X v_{x,Y} - \omega_Y v_{x,X},\; 0)
+
+is, for a reversible system with the convention :math:`\xi = A\dot\alpha` (sysplotter writes
+:math:`-A`), the net displacement per unit enclosed area of a small counter-clockwise loop to
+second order (Magnus expansion of :math:`\dot g = g\xi`). For scaled systems the bracket of the
+1-form part is reported as the same correction applied to :math:`L`; it is not the full
+second-order term of the nonlinear connection.
+
+All grid arrays use ``indexing="ij"``: axis 0 runs over ``alpha1``, axis 1 over ``alpha2``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from finsler import AbstractDissipativeLocomotor
+from finsler._validation import as_float_array
+
+__all__ = [
+    "FanGrid",
+    "HeightFunctions",
+    "fan_grid",
+    "first_harmonic",
+    "height_functions",
+    "lie_bracket",
+    "pattern_label",
+    "plot_fan_maps",
+    "plot_height_functions",
+]
+
+_BISECTIONS = 48  # halves a 2π/resolution bracket to below 1e-14 rad
+
+
+@dataclass(frozen=True)
+class FanGrid:
+    r"""The fans of cones of a 2-D system at a batch of shapes.
+
+    Sector ``i`` at a shape spans directions ``[boundaries[..., i], boundaries[..., i + 1]]``;
+    sectors past ``n_sectors`` are padding of zero width (both ends ``boundaries[..., 0] + 2π``)
+    that repeat the last pattern and map.
+
+    Attributes
+    ----------
+    alpha : ndarray, shape=[..., 2]
+    boundaries : ndarray, shape=[..., S + 1]
+        Non-decreasing; ``boundaries[..., -1] = boundaries[..., 0] + 2π``.
+    patterns : ndarray of bool, shape=[..., S, n_asym]
+        Sign pattern of the asymmetric channels on each sector (True: backward).
+    linear_maps : ndarray, shape=[..., S, 3, 2]
+        :math:`A_s(\alpha)` on each sector.
+    n_sectors : ndarray of int, shape=[...]
+        Number of sectors found (1 when the pattern never changes, e.g. reversible drag).
+    """
+
+    alpha: np.ndarray
+    boundaries: np.ndarray
+    patterns: np.ndarray
+    linear_maps: np.ndarray
+    n_sectors: np.ndarray
+
+    @property
+    def widths(self):
+        """Angular width of each sector, ``shape=[..., S]`` (0 for padding)."""
+        return np.diff(self.boundaries, axis=-1)
+
+    def pattern_measure(self):
+        r"""Angular measure of the directions with each sign pattern, ``shape=[..., 2**n_asym]``.
+
+        Pattern code ``c`` has channel ``j`` backward when bit ``j`` of ``c`` is set; the
+        measures at a shape sum to :math:`2\pi`.
+        """
+        n_asym = self.patterns.shape[-1]
+        codes = np.sum(self.patterns * (1 << np.arange(n_asym)), axis=-1)  # [..., S]
+        onehot = codes[..., None] == np.arange(2**n_asym)
+        return np.sum(onehot * self.widths[..., None], axis=-2)
+
+
+def _check_planar(system):
+    if not isinstance(system, AbstractDissipativeLocomotor):
+        raise TypeError(
+            f"system must be an AbstractDissipativeLocomotor, got {type(system).__name__}"
+        )
+    if system.shape_dim != 2:
+        raise ValueError(f"system must have a 2-D shape space, got shape_dim={system.shape_dim}")
+
+
+def _check_resolution(resolution, name="resolution", minimum=8):
+    if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)):
+        raise TypeError(f"{name} must be an integer, got {type(resolution).__name__}")
+    if resolution < minimum:
+        raise ValueError(f"{name} must be >= {minimum}, got {resolution}")
+    return int(resolution)
+
+
+def _unit(angles):
+    return np.stack([np.cos(angles), np.sin(angles)], axis=-1)
+
+
+def fan_grid(system, alpha, resolution: int = 256) -> FanGrid:
+    """Fans of cones of a 2-D dissipative system at many shapes at once.
+
+    Directions are sampled at ``resolution`` angles per shape; each interval where the pattern
+    changes is bisected (all shapes together) to rounding. Sectors narrower than
+    ``2π / resolution``, or two boundaries inside one sampling interval, can be missed.
+
+    Parameters
+    ----------
+    system : AbstractDissipativeLocomotor
+        With ``shape_dim == 2``.
+    alpha : array_like, shape=[..., 2]
+    resolution : int
+        Number of sampled directions, >= 8.
+
+    Returns
+    -------
+    FanGrid
+    """
+    _check_planar(system)
+    resolution = _check_resolution(resolution)
+    alpha = as_float_array(alpha, "alpha", trailing=2)
+    batch = alpha.shape[:-1]
+    flat = alpha.reshape(-1, 2)
+    n = flat.shape[0]
+    conn = system.connection
+    step = 2 * np.pi / resolution
+    angles = np.arange(resolution) * step
+    pats = conn.pattern(flat[:, None, :], _unit(angles)[None])  # [n, R, n_asym]
+    change = np.any(pats != np.roll(pats, -1, axis=1), axis=-1)  # between sample j and j+1
+    point, j = np.nonzero(change)
+    lo, hi = angles[j], angles[j] + step
+    left = pats[point, j]
+    for _ in range(_BISECTIONS if point.size else 0):
+        mid = 0.5 * (lo + hi)
+        same = np.all(conn.pattern(flat[point], _unit(mid)) == left, axis=-1)
+        lo, hi = np.where(same, mid, lo), np.where(same, hi, mid)
+    counts = np.bincount(point, minlength=n)
+    n_sectors = np.maximum(counts, 1)
+    s_max = int(n_sectors.max(initial=1))
+    # Slot k of a shape holds its k-th boundary (sorted, since j is sorted within a shape).
+    slot = np.arange(point.size) - np.concatenate([[0], np.cumsum(counts)[:-1]])[point]
+    start = np.zeros(n)
+    start[counts > 0] = 0.5 * (lo + hi)[slot == 0]
+    bounds = np.repeat((start + 2 * np.pi)[:, None], s_max + 1, axis=1)
+    bounds[point, slot] = 0.5 * (lo + hi)
+    bounds[counts == 0, 0] = 0.0
+    sector_pats = np.repeat(pats[:, :1], s_max, axis=1)  # constant fans: the only pattern
+    sector_pats[point, slot] = pats[point, (j + 1) % resolution]
+    last = np.maximum(counts - 1, 0)
+    pad = np.arange(s_max)[None, :] > last[:, None]
+    sector_pats = np.where(pad[..., None], sector_pats[np.arange(n), last][:, None], sector_pats)
+    # Built from the dissipation directly (not PiecewiseConnection.cone_map, which cannot
+    # reshape an empty pattern axis when the drag is reversible).
+    diss = system.dissipation(np.repeat(flat, s_max, axis=0))
+    mask = np.zeros((diss.n_channels, n * s_max), dtype=bool)
+    mask[diss.asymmetric] = sector_pats.reshape(n * s_max, -1).T
+    maps = np.moveaxis(diss.cone_map(mask), -1, 0).reshape(n, s_max, 3, 2)
+    return FanGrid(
+        alpha=alpha,
+        boundaries=bounds.reshape(batch + (s_max + 1,)),
+        patterns=sector_pats.reshape(batch + sector_pats.shape[1:]),
+        linear_maps=maps.reshape(batch + maps.shape[1:]),
+        n_sectors=n_sectors.reshape(batch),
+    )
+
+
+def _outer_integral(phi):
+    r""":math:`\int_0^\phi e e^\top`, ``shape=[..., 2, 2]``."""
+    s2, c2 = np.sin(2 * phi), np.cos(2 * phi)
+    xy = 0.25 * (1.0 - c2)
+    return np.stack(
+        [np.stack([0.5 * phi + 0.25 * s2, xy], -1), np.stack([xy, 0.5 * phi - 0.25 * s2], -1)],
+        -2,
+    )
+
+
+def first_harmonic(fan: FanGrid):
+    r"""The 1-form part :math:`L(\alpha) = \frac1\pi\oint A(\alpha, e_\phi) e_\phi^\top d\phi`.
+
+    Exact: on each sector :math:`A(\alpha, e_\phi) = A_s e_\phi`, and
+    :math:`\int e_\phi e_\phi^\top d\phi` has a closed form.
+
+    Parameters
+    ----------
+    fan : FanGrid
+
+    Returns
+    -------
+    ndarray, shape=[..., 3, 2]
+    """
+    if not isinstance(fan, FanGrid):
+        raise TypeError(f"fan must be a FanGrid, got {type(fan).__name__}")
+    b = fan.boundaries
+    weights = _outer_integral(b[..., 1:]) - _outer_integral(b[..., :-1])  # [..., S, 2, 2]
+    return np.einsum("...sij,...sjk->...ik", fan.linear_maps, weights) / np.pi
+
+
+def lie_bracket(x, y):
+    r"""se(2) Lie bracket :math:`[X, Y]` of twists ``(v_x, v_y, ω)``, ``shape=[..., 3]``.
+
+    :math:`[X, Y] = (\omega_Y v_{y,X} - \omega_X v_{y,Y},\ \omega_X v_{x,Y} - \omega_Y v_{x,X},\ 0)`,
+    the commutator of the matrices of :func:`finsler.se2.to_matrix`'s Lie algebra.
+    """
+    x = as_float_array(x, "x", trailing=3)
+    y = as_float_array(y, "y", trailing=3)
+    vx = y[..., 2] * x[..., 1] - x[..., 2] * y[..., 1]
+    vy = x[..., 2] * y[..., 0] - y[..., 2] * x[..., 0]
+    return np.stack([vx, vy, np.zeros_like(vx)], axis=-1)
+
+
+@dataclass(frozen=True)
+class HeightFunctions:
+    r"""Height functions of a 2-D system on a grid (see the module docstring for the identity).
+
+    Attributes
+    ----------
+    alpha1, alpha2 : ndarray, shape=[n1], [n2]
+        Grid axes (``indexing="ij"``).
+    fan : FanGrid
+        Fans at the grid shapes, batch ``[n1, n2]``.
+    linear : ndarray, shape=[n1, n2, 3, 2]
+        The 1-form part :math:`L` (first harmonic of the connection).
+    curl : ndarray, shape=[n1, n2, 3]
+        :math:`dL = \partial_1 L_{\cdot2} - \partial_2 L_{\cdot1}` (second-order central
+        differences, one-sided at the edges): area density of the first-order displacement.
+    bracket : ndarray, shape=[n1, n2, 3]
+        :math:`[L_{\cdot1}, L_{\cdot2}]`.
+    directions : ndarray, shape=[n_dir]
+        Angles :math:`\phi` of the unit tangents :math:`e_\phi` at which densities are tabulated.
+    line_density : ndarray, shape=[n1, n2, n_dir, 3]
+        :math:`N(\alpha, e_\phi) = A(\alpha, e_\phi) - L(\alpha) e_\phi`.
+    even : ndarray, shape=[n1, n2, n_dir, 3]
+        :math:`E(\alpha, e_\phi)`, the even part of the connection.
+    """
+
+    alpha1: np.ndarray
+    alpha2: np.ndarray
+    fan: FanGrid
+    linear: np.ndarray
+    curl: np.ndarray
+    bracket: np.ndarray
+    directions: np.ndarray
+    line_density: np.ndarray
+    even: np.ndarray
+
+    @property
+    def total(self):
+        r"""Lie-bracket-corrected height :math:`DA = dL + [L_{\cdot1}, L_{\cdot2}]`, ``[n1, n2, 3]``."""
+        return self.curl + self.bracket
+
+    @property
+    def mean_line_density(self):
+        r"""Direction average of :math:`N` (its zeroth harmonic), ``shape=[n1, n2, 3]``.
+
+        A loop's line term is :math:`\oint N ds`; this isotropic part contributes
+        ``mean_line_density`` times the loop's length in the :math:`\alpha` plane.
+        """
+        return self.line_density.mean(axis=-2)
+
+    @property
+    def odd_residual(self):
+        r"""Largest :math:`|O(\alpha, e_\phi) - L e_\phi|` over the tabulated directions, ``[n1, n2, 3]``.
+
+        Zero where the odd part is itself a 1-form (e.g. reversible drag).
+        """
+        return np.max(np.abs(self.line_density - self.even), axis=-2)
+
+    @property
+    def mesh(self):
+        """The grid shapes, ``shape=[n1, n2, 2]``."""
+        return np.stack(np.meshgrid(self.alpha1, self.alpha2, indexing="ij"), axis=-1)
+
+
+def _axis(values, name):
+    values = as_float_array(values, name)
+    if values.ndim != 1 or values.size < 3:
+        raise ValueError(
+            f"{name} must be a 1-D array of at least 3 values, got shape {values.shape}"
+        )
+    if np.any(np.diff(values) <= 0):
+        raise ValueError(f"{name} must be strictly increasing")
+    return values
+
+
+def height_functions(
+    system, alpha1, alpha2, resolution: int = 256, n_directions: int = 64
+) -> HeightFunctions:
+    r"""Height functions of a 2-D dissipative system on the grid ``alpha1 × alpha2``.
+
+    Parameters
+    ----------
+    system : AbstractDissipativeLocomotor
+        With ``shape_dim == 2``.
+    alpha1, alpha2 : array_like, shape=[n1], [n2]
+        Strictly increasing grid axes (at least 3 points each; need not be uniform).
+    resolution : int
+        Directions sampled per shape to locate the fan's boundaries (see :func:`fan_grid`).
+    n_directions : int
+        Directions :math:`\phi_k = 2\pi k / n` at which the line density is tabulated, >= 4.
+
+    Returns
+    -------
+    HeightFunctions
+    """
+    a1, a2 = _axis(alpha1, "alpha1"), _axis(alpha2, "alpha2")
+    n_directions = _check_resolution(n_directions, "n_directions", minimum=4)
+    mesh = np.stack(np.meshgrid(a1, a2, indexing="ij"), axis=-1)
+    fan = fan_grid(system, mesh, resolution)
+    lin = first_harmonic(fan)
+    curl = np.gradient(lin[..., 1], a1, axis=0, edge_order=2) - np.gradient(
+        lin[..., 0], a2, axis=1, edge_order=2
+    )
+    phi = 2 * np.pi * np.arange(n_directions) / n_directions
+    tau = _unit(phi)
+    plus = system.body_velocity(mesh[:, :, None, :], tau)
+    minus = system.body_velocity(mesh[:, :, None, :], -tau)
+    line = plus - np.einsum("...ij,kj->...ki", lin, tau)
+    return HeightFunctions(
+        alpha1=a1,
+        alpha2=a2,
+        fan=fan,
+        linear=lin,
+        curl=curl,
+        bracket=lie_bracket(lin[..., 0], lin[..., 1]),
+        directions=phi,
+        line_density=line,
+        even=0.5 * (plus + minus),
+    )
+
+
+# ---------------------------------------------------------------------- figures
+_COMPONENTS = ("x", "y", r"\theta")
+
+
+def _image(ax, hf_axes, values, title, cmap="RdBu_r", symmetric=True):
+    a1, a2 = hf_axes
+    vmax = float(np.max(np.abs(values))) if symmetric else None
+    kwargs = {"vmin": -vmax, "vmax": vmax} if symmetric and vmax > 0 else {}
+    im = ax.pcolormesh(a1, a2, values.T, shading="auto", cmap=cmap, **kwargs)
+    ax.set_xlabel(r"$\alpha_1$")
+    ax.set_ylabel(r"$\alpha_2$")
+    ax.set_title(title, fontsize=9)
+    ax.set_aspect("equal")
+    ax.figure.colorbar(im, ax=ax, shrink=0.8)
+
+
+def plot_height_functions(hf: HeightFunctions, component: int = 0, title: str = ""):
+    """Figure of one body component: curl :math:`dL`, total :math:`DA`, line densities.
+
+    Panels: :math:`dL`, :math:`DA`, the direction-averaged line density, and the largest
+    even part over directions.
+
+    Parameters
+    ----------
+    hf : HeightFunctions
+    component : int
+        0 (x), 1 (y) or 2 (θ).
+    title : str
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    if not isinstance(hf, HeightFunctions):
+        raise TypeError(f"hf must be HeightFunctions, got {type(hf).__name__}")
+    if component not in (0, 1, 2):
+        raise ValueError(f"component must be 0, 1 or 2, got {component!r}")
+    c = _COMPONENTS[component]
+    fig, axes = plt.subplots(1, 4, figsize=(17, 4), constrained_layout=True)
+    axes_ = (hf.alpha1, hf.alpha2)
+    _image(axes[0], axes_, hf.curl[..., component], rf"curl $dL_{{{c}}}$ (area density)")
+    _image(axes[1], axes_, hf.total[..., component], rf"$DA_{{{c}}} = dL + [L_1, L_2]$")
+    _image(
+        axes[2],
+        axes_,
+        hf.mean_line_density[..., component],
+        rf"mean line density $\bar N_{{{c}}}$",
+    )
+    _image(
+        axes[3],
+        axes_,
+        np.max(hf.even[..., component], axis=-1),
+        rf"$\max_\phi E_{{{c}}}(\alpha, e_\phi)$",
+    )
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def pattern_label(pattern):
+    """Letters of a sign pattern, tail first: ``S`` smooth (forward), ``R`` rough (backward)."""
+    return "".join("R" if b else "S" for b in np.asarray(pattern, dtype=bool))
+
+
+def plot_fan_maps(fan: FanGrid, alpha1, alpha2, title: str = ""):
+    """Maps of the fan over a 2-D grid: number of sectors, and where each pattern occurs.
+
+    Parameters
+    ----------
+    fan : FanGrid
+        Batch ``[n1, n2]`` on the grid ``alpha1 × alpha2``.
+    alpha1, alpha2 : array_like
+    title : str
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        First panel: sector count; then one panel per pattern with the fraction of
+        shape-velocity directions that use it.
+    """
+    import matplotlib.pyplot as plt
+
+    if not isinstance(fan, FanGrid):
+        raise TypeError(f"fan must be a FanGrid, got {type(fan).__name__}")
+    measure = fan.pattern_measure() / (2 * np.pi)
+    n_asym = fan.patterns.shape[-1]
+    n_pan = 1 + measure.shape[-1]
+    cols = min(n_pan, 5)
+    rows = -(-n_pan // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, 3.2 * rows), constrained_layout=True)
+    axes = np.atleast_1d(axes).ravel()
+    axes_ = (np.asarray(alpha1), np.asarray(alpha2))
+    _image(axes[0], axes_, fan.n_sectors, "number of sectors", cmap="viridis", symmetric=False)
+    for code in range(measure.shape[-1]):
+        bits = [(code >> j) & 1 for j in range(n_asym)]
+        _image(
+            axes[code + 1],
+            axes_,
+            measure[..., code],
+            f"{pattern_label(bits)}: fraction of directions",
+            cmap="magma",
+            symmetric=False,
+        )
+    for ax in axes[n_pan:]:
+        ax.set_visible(False)
+    if title:
+        fig.suptitle(title)
+    return fig
