@@ -1,0 +1,218 @@
+"""The rerun recorder, read back with rerun's own reader (``rerun.chunk.RrdReader``).
+
+Reference values come from the trajectory itself (what was logged must be what was
+computed) and from independent geometry: link lengths, the shared joint, the joint angle and
+the length-weighted centre of the links, which for the ``com-mean`` body frame must be the
+logged body-frame pose.
+"""
+
+import numpy as np
+import pyarrow as pa
+import pytest
+import rerun as rr
+
+from analysis import SineGait, trajectory
+from analysis.recording import RecordingError, record_runs, record_trajectory
+from finsler import se2
+from systems import scaled_three_link, scaled_two_link, viscous_two_link
+
+NS = 1e9  # rerun stores durations in nanoseconds
+
+
+def read_recording(path):
+    """Entity path -> (times in s or None for static, record batch of all its rows)."""
+    chunks = {}
+    for chunk in rr.chunk.RrdReader(path).stream():
+        chunks.setdefault(chunk.entity_path, []).append(chunk.to_record_batch())
+    out = {}
+    for entity, batches in chunks.items():
+        table = pa.concat_tables(
+            [pa.Table.from_batches([b]) for b in batches], promote_options="default"
+        )
+        if "t" in table.column_names:
+            order = np.argsort(table.column("t").cast(pa.int64()).to_numpy(), kind="stable")
+            table = table.take(order)
+            times = table.column("t").cast(pa.int64()).to_numpy() / NS
+        else:
+            times = None
+        out[entity] = (times, table)
+    return out
+
+
+def scalars(table):
+    return np.array([v[0] for v in table.column("Scalars:scalars").to_pylist()])
+
+
+@pytest.fixture(scope="module")
+def scaled_run():
+    system = scaled_two_link()
+    return system, trajectory(system, SineGait(0.5, offset=0.5), n_samples=41)
+
+
+@pytest.fixture(scope="module")
+def recorded(scaled_run, tmp_path_factory):
+    system, traj = scaled_run
+    path = tmp_path_factory.mktemp("rec") / "run.rrd"
+    assert record_trajectory(traj, system, path, recording_id="test-run") == path
+    return read_recording(path)
+
+
+def test_entity_paths(recorded):
+    expected = {
+        "/world/links",
+        "/world/body_path",
+        "/world/body_frame",
+        "/body_velocity/x",
+        "/body_velocity/y",
+        "/body_velocity/theta",
+        "/power",
+        "/shape/alpha_0",
+        "/shape/alpha_dot_0",
+        "/drag_pattern/link_0",
+        "/drag_pattern/link_1",
+        "/motility/x/curves",
+        "/motility/theta/curves",
+        "/motility/x/current",
+        "/summary",
+    }
+    assert expected <= set(recorded)
+
+
+def test_time_range_and_series_match_trajectory(scaled_run, recorded):
+    _, traj = scaled_run
+    times, table = recorded["/body_velocity/x"]
+    assert times[0] == 0.0
+    assert times[-1] == pytest.approx(2 * np.pi, abs=1e-9)
+    np.testing.assert_allclose(times, traj.t, atol=1e-9)
+    for c, name in enumerate(("x", "y", "theta")):
+        np.testing.assert_array_equal(
+            scalars(recorded[f"/body_velocity/{name}"][1]), traj.body_velocity[:, c]
+        )
+    np.testing.assert_array_equal(scalars(recorded["/power"][1]), traj.power)
+    np.testing.assert_array_equal(scalars(recorded["/shape/alpha_0"][1]), traj.alpha[:, 0])
+    for i in range(2):
+        pattern = scalars(recorded[f"/drag_pattern/link_{i}"][1])
+        np.testing.assert_array_equal(pattern, traj.pattern[:, i].astype(float))
+
+
+def test_links_are_the_swimmer_in_the_world_frame(scaled_run, recorded):
+    """Independent geometry: lengths, shared joint, joint angle, centre = body frame."""
+    system, traj = scaled_run
+    _, table = recorded["/world/links"]
+    strips = np.array(table.column("LineStrips2D:strips").to_pylist())  # [n, 2 links, 2, 2]
+    assert strips.shape == (traj.t.size, 2, 2, 2)
+    d = strips[:, :, 1] - strips[:, :, 0]
+    np.testing.assert_allclose(np.hypot(d[..., 0], d[..., 1]), 0.5, atol=1e-6)
+    np.testing.assert_allclose(strips[:, 0, 1], strips[:, 1, 0], atol=1e-6)  # joint
+    angles = np.arctan2(d[..., 1], d[..., 0])
+    np.testing.assert_allclose(
+        se2.wrap_angle(angles[:, 1] - angles[:, 0]), traj.alpha[:, 0], atol=1e-5
+    )
+    centre = strips.mean(axis=(1, 2))  # equal lengths: centre of mass of the two links
+    np.testing.assert_allclose(centre, traj.g[:, :2], atol=1e-6)
+    mean_angle = angles[:, 0] + 0.5 * traj.alpha[:, 0]
+    np.testing.assert_allclose(se2.wrap_angle(mean_angle - traj.g[:, 2]), 0.0, atol=1e-5)
+    colours = np.array(table.column("LineStrips2D:colors").to_pylist())  # packed RGBA
+    brown = (140 << 24) | (86 << 16) | (75 << 8) | 255  # rough links, as documented
+    np.testing.assert_array_equal(colours == brown, traj.pattern)
+
+
+def test_body_frame_and_path(scaled_run, recorded):
+    _, traj = scaled_run
+    _, table = recorded["/world/body_frame"]
+    origins = np.array(table.column("Arrows2D:origins").to_pylist())[:, 0]
+    np.testing.assert_allclose(origins, traj.g[:, :2], atol=1e-6)
+    times, path = recorded["/world/body_path"]
+    assert times is None  # static
+    np.testing.assert_allclose(
+        np.array(path.column("LineStrips2D:strips").to_pylist()[0][0]), traj.g[:, :2], atol=1e-6
+    )
+
+
+def test_motility_point_is_the_branch_in_use(scaled_run, recorded):
+    """xi = A(alpha, sign alpha_dot) * alpha_dot, so the point's height is xi / alpha_dot."""
+    _, traj = scaled_run
+    _, table = recorded["/motility/x/current"]
+    points = np.array(table.column("Points2D:positions").to_pylist())[:, 0]
+    np.testing.assert_allclose(points[:, 0], traj.alpha[:, 0], atol=1e-6)
+    moving = np.abs(traj.alpha_dot[:, 0]) > 0.05
+    slope = traj.body_velocity[moving, 0] / traj.alpha_dot[moving, 0]
+    np.testing.assert_allclose(points[moving, 1], slope, rtol=1e-5, atol=1e-8)
+
+
+def test_periods_compose_with_the_net_displacement(scaled_run, tmp_path):
+    system, traj = scaled_run
+    path = record_trajectory(traj, system, tmp_path / "three.rrd", periods=3)
+    rec = read_recording(path)
+    times, table = rec["/world/body_frame"]
+    n = traj.t.size
+    assert times.size == 3 * (n - 1) + 1
+    assert times[-1] == pytest.approx(3 * 2 * np.pi, abs=1e-9)
+    origins = np.array(table.column("Arrows2D:origins").to_pylist())[:, 0]
+    net = traj.g[-1]
+    twice = se2.compose(net, net)
+    np.testing.assert_allclose(origins[n - 1 :][:n], se2.compose(net, traj.g)[:, :2], atol=1e-6)
+    np.testing.assert_allclose(origins[-1], se2.compose(twice, net)[:2], atol=1e-6)
+    np.testing.assert_array_equal(
+        scalars(rec["/shape/alpha_0"][1])[n - 1 : 2 * n - 1], traj.alpha[:, 0]
+    )
+
+
+def test_several_runs_and_reversible_system(tmp_path):
+    system = viscous_two_link()
+    runs = {
+        "centred": trajectory(system, SineGait(1.0), n_samples=11),
+        "offset": trajectory(system, SineGait(0.5, offset=0.5), n_samples=11),
+    }
+    rec = read_recording(record_runs(runs, system, tmp_path / "runs.rrd"))
+    for name in runs:
+        assert f"/{name}/world/links" in rec
+        np.testing.assert_array_equal(scalars(rec[f"/{name}/power"][1]), runs[name].power)
+    assert not any("drag_pattern" in e for e in rec)  # reversible: no pattern to show
+
+
+def test_unwritable_targets_raise_recording_error(scaled_run, tmp_path):
+    system, traj = scaled_run
+    with pytest.raises(RecordingError, match="does not exist"):
+        record_trajectory(traj, system, tmp_path / "missing" / "x.rrd")
+    blocker = tmp_path / "file"
+    blocker.write_text("not a directory")
+    with pytest.raises(RecordingError, match="x.rrd"):
+        record_trajectory(traj, system, blocker / "x.rrd")
+    (tmp_path / "dir.rrd").mkdir()
+    with pytest.raises(RecordingError, match="is a directory"):
+        record_trajectory(traj, system, tmp_path / "dir.rrd")
+
+
+def test_rerun_failure_is_wrapped_and_leaves_nothing(scaled_run, tmp_path, monkeypatch):
+    system, traj = scaled_run
+    target = tmp_path / "x.rrd"
+    target.write_bytes(b"previous recording")
+
+    def broken_save(self, path, **kwargs):
+        raise RuntimeError("Failed to create file: disk full")
+
+    monkeypatch.setattr(rr.RecordingStream, "save", broken_save)
+    with pytest.raises(RecordingError, match="disk full") as info:
+        record_trajectory(traj, system, target)
+    assert info.value.__cause__ is None and info.value.__suppress_context__
+    assert target.read_bytes() == b"previous recording"  # not clobbered
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["x.rrd"]  # no partial file
+    assert traj.g.shape == (41, 3)  # the computed run is intact
+
+
+def test_bad_arguments(scaled_run, tmp_path):
+    system, traj = scaled_run
+    with pytest.raises(ValueError, match=r"\.rrd"):
+        record_trajectory(traj, system, tmp_path / "x.txt")
+    with pytest.raises(TypeError, match="Trajectory"):
+        record_trajectory({"t": traj.t}, system, tmp_path / "x.rrd")
+    with pytest.raises(ValueError, match="shape dimension"):
+        record_trajectory(traj, scaled_three_link(), tmp_path / "x.rrd")
+    with pytest.raises(ValueError, match="periods"):
+        record_trajectory(traj, system, tmp_path / "x.rrd", periods=0)
+    with pytest.raises(ValueError, match="run names"):
+        record_runs({"a b": traj}, system, tmp_path / "x.rrd")
+    with pytest.raises(TypeError, match="path"):
+        record_trajectory(traj, system, 3)
+    assert not list(tmp_path.iterdir())
