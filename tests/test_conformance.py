@@ -34,12 +34,6 @@ CHAINS = [
 @pytest.mark.parametrize("system", _preset_systems() + CHAINS)
 def test_every_system_passes(system):
     report = check_system(system, raise_on_failure=False)
-    if [r.name for r in report.failures] == [
-        "cone_map"
-    ] and "cannot reshape array of size 0" in report.failures[0].message:
-        # Known core bug, reported to the lead: PiecewiseConnection.cone_map reshapes the
-        # pattern with reshape(-1, 0) and fails when a system has no asymmetric channel.
-        pytest.xfail("core: cone_map fails for systems without asymmetric channels")
     assert report.passed, str(report)
     assert len(report.results) == 9  # 6 generic + 3 dissipative checks ran
 
