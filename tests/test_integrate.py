@@ -1,0 +1,319 @@
+"""net_displacement / trajectory: accuracy against independent integrations, invariances, errors."""
+
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from scipy.integrate import solve_ivp
+
+from analysis import (
+    AbstractGait,
+    FourierGait,
+    SineGait,
+    WaypointGait,
+    net_displacement,
+    solve_gait,
+    trajectory,
+)
+from finsler import AbstractLocomotor, se2
+from systems import (
+    LinkChain,
+    ScaledDrag,
+    purcell,
+    scaled_three_link,
+    scaled_two_link,
+    viscous_two_link,
+)
+
+MIRROR = np.array([1.0, -1.0, -1.0])  # reflection across the body x-axis acting on (x, y, theta)
+FEW = settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+def _rhs(system, gait):
+    """World-frame ODE for the full state (x, y, theta), one body velocity per call."""
+
+    def f(t, y):
+        a, ad = gait.state(np.array([t]))
+        xi = system.body_velocity(a, ad)[0]
+        c, s = np.cos(y[2]), np.sin(y[2])
+        return [c * xi[0] - s * xi[1], s * xi[0] + c * xi[1], xi[2]]
+
+    return f
+
+
+def reference_on_pieces(system, gait, breaks, rtol=1e-13):
+    """DOP853 on the full state, restarted at switch times known in closed form."""
+    y = np.zeros(3)
+    f = _rhs(system, gait)
+    for a, b in zip(breaks[:-1], breaks[1:], strict=True):
+        y = solve_ivp(f, (a, b), y, method="DOP853", rtol=rtol, atol=1e-15).y[:, -1]
+    return y
+
+
+def rk4_fixed(system, gait, n_steps):
+    """Classical RK4 with fixed tiny steps, no switch handling (brute force)."""
+    t = np.linspace(0.0, gait.period, 2 * n_steps + 1)  # step ends and midpoints
+    a, ad = gait.state(t)
+    xi = system.body_velocity(a, ad)
+    h = gait.period / n_steps
+
+    def f(y, k):
+        c, s = np.cos(y[2]), np.sin(y[2])
+        v = xi[k]
+        return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]])
+
+    y = np.zeros(3)
+    for n in range(n_steps):
+        k1 = f(y, 2 * n)
+        k2 = f(y + 0.5 * h * k1, 2 * n + 1)
+        k3 = f(y + 0.5 * h * k2, 2 * n + 1)
+        k4 = f(y + h * k3, 2 * n + 2)
+        y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return y
+
+
+@dataclass(frozen=True, eq=False)
+class WarpedGait(AbstractGait):
+    """Same path as ``base``, re-paced: alpha(phi(t)), phi(t) = t + eps*T/(2 pi) sin(2 pi t/T)."""
+
+    base: AbstractGait
+    eps: float
+
+    @property
+    def dim(self):
+        return self.base.dim
+
+    @property
+    def period(self):
+        return self.base.period
+
+    def _evaluate(self, t):
+        w = 2 * np.pi / self.period
+        phi = t + self.eps / w * np.sin(w * t)
+        a, ad = self.base.state(phi)
+        return a, ad * (1 + self.eps * np.cos(w * t))[..., None]
+
+    def reversed(self):
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class AreaLocomotor(AbstractLocomotor):
+    """Non-dissipative test system xi = (c * a1 * a1dot_2, 0, 0): x(T) = c * (enclosed area)."""
+
+    c: float = 0.7
+
+    @property
+    def shape_dim(self):
+        return 2
+
+    def body_velocity(self, alpha, alpha_dot):
+        alpha, alpha_dot, _ = self.check_state(alpha, alpha_dot)
+        vx = self.c * alpha[..., 0] * alpha_dot[..., 1]
+        return np.stack([vx, np.zeros_like(vx), np.zeros_like(vx)], axis=-1)
+
+    def power(self, alpha, alpha_dot):
+        alpha, alpha_dot, _ = self.check_state(alpha, alpha_dot)
+        return np.sum(alpha_dot**2, axis=-1)
+
+
+def test_matches_dop853_restarted_at_known_switches():
+    # Reference: the paper's quadrant structure puts the switches of the centred sine gait at
+    # alpha = 0 and alpha_dot = 0, i.e. t = k*pi/2 (closed form); DOP853 restarted there.
+    system, gait = scaled_two_link(), SineGait(1.0)
+    ref = reference_on_pieces(system, gait, np.arange(5) * np.pi / 2)
+    sol = solve_gait(system, gait)
+    assert np.max(np.abs(sol.displacement - ref)) < 1e-9 * sol.scale
+    assert np.max(np.abs(sol.displacement - ref)) < 1e-10
+
+
+def test_offset_gait_matches_dop853():
+    # alpha = 0.2 + 0.6 sin t: alpha = 0 at sin t = -1/3, alpha_dot = 0 at t = pi/2, 3pi/2.
+    system, gait = scaled_two_link(), SineGait(0.6, offset=0.2)
+    s0 = np.arcsin(-1 / 3)
+    breaks = np.sort([0.0, np.pi / 2, np.pi - s0, 3 * np.pi / 2, 2 * np.pi + s0, 2 * np.pi])
+    ref = reference_on_pieces(system, gait, breaks)
+    assert np.allclose(net_displacement(system, gait), ref, rtol=0, atol=1e-11)
+    assert np.allclose(trajectory(system, gait, 5).switch_times, breaks[1:-1], atol=1e-12)
+
+
+def test_switch_times_located_to_rounding():
+    # Closed form (see above): pi/2, pi, 3pi/2.
+    tr = trajectory(scaled_two_link(), SineGait(1.0), n_samples=7)
+    assert np.allclose(tr.switch_times, [np.pi / 2, np.pi, 3 * np.pi / 2], atol=1e-13)
+
+
+def test_two_dimensional_against_fixed_step_rk4():
+    # Brute force: RK4 with 20000 fixed steps straight across the switches. Its error is
+    # O(h^2) at each kink (h = 3e-4), so agreement to 1e-7 is what it can certify.
+    system = scaled_three_link()
+    gait = SineGait([0.8, 0.8], phase=[0.0, np.pi / 2])
+    ref = rk4_fixed(system, gait, 20000)
+    ours = net_displacement(system, gait)
+    assert np.max(np.abs(ours - ref)) < 1e-7
+    assert np.linalg.norm(ours[:2]) > 1e-2  # it does move
+
+
+def test_converges_to_refined_run():
+    system, gait = scaled_three_link(), SineGait([0.8, 0.5], phase=[0.0, 1.0])
+    fine = solve_gait(system, gait, rtol=1e-13)
+    for rtol in (1e-5, 1e-7, 1e-9):
+        sol = solve_gait(system, gait, rtol=rtol)
+        err = np.max(np.abs(sol.displacement - fine.displacement))
+        assert err <= rtol * sol.scale
+        assert err <= 10 * sol.error_estimate + 1e-15  # the estimate is honest
+
+
+def test_non_dissipative_locomotor_closed_form_area():
+    # x(T) = c * oint a1 da2 = c * pi * a * b for the ellipse (a cos t, b sin t) (Stokes).
+    system = AreaLocomotor()
+    gait = SineGait([0.7, 0.4], phase=[np.pi / 2, 0.0])
+    g = net_displacement(system, gait)
+    assert np.allclose(g, [system.c * np.pi * 0.7 * 0.4, 0.0, 0.0], atol=1e-13)
+
+
+@FEW
+@given(eps=st.floats(-0.8, 0.8), amp=st.floats(0.3, 1.2), off=st.floats(-0.5, 0.5))
+def test_rate_independence_under_retiming(eps, amp, off):
+    # Same path, different pacing: the displacement is a geometric (rate-independent) quantity.
+    system = scaled_two_link()
+    gait = SineGait(amp, offset=off)
+    assert np.allclose(
+        net_displacement(system, WarpedGait(gait, eps)),
+        net_displacement(system, gait),
+        rtol=0,
+        atol=1e-10,
+    )
+
+
+def test_retiming_two_dimensional():
+    system = scaled_three_link()
+    gait = SineGait([0.8, 0.6], phase=[0.0, 2.0])
+    assert np.allclose(
+        net_displacement(system, WarpedGait(gait, 0.6)),
+        net_displacement(system, gait),
+        atol=1e-10,
+    )
+
+
+def test_reversible_system_reversed_gait_gives_inverse():
+    # Reversible: xi_rev(t) = -xi(T - t), and g_rev(t) = g(T)^{-1} g(T - t) solves
+    # g_rev' = g_rev xi_rev with g_rev(0) = e, so g_rev(T) = g(T)^{-1}. Purcell's swimmer.
+    system = purcell()
+    gait = SineGait([1.0, 1.0], phase=[0.0, np.pi / 2])
+    g = net_displacement(system, gait)
+    assert np.linalg.norm(g[:2]) > 1e-2
+    assert np.allclose(net_displacement(system, gait.reversed()), se2.inverse(g), atol=1e-11)
+
+
+@FEW
+@given(
+    coef=st.lists(st.floats(-0.6, 0.6), min_size=5, max_size=5),
+)
+def test_mirror_symmetry_of_two_link(coef):
+    # Equal links: reflecting the body across its x-axis maps alpha -> -alpha and
+    # (x, y, theta) -> (x, -y, -theta). So the mirrored gait's displacement is mirrored.
+    system = scaled_two_link()
+    gait = FourierGait([coef[0]], [[coef[1]], [coef[2]]], [[coef[3] + 0.7], [coef[4]]])
+    mirrored = FourierGait(-gait.offset, -gait.cos, -gait.sin)
+    assert np.allclose(
+        net_displacement(system, mirrored),
+        MIRROR * net_displacement(system, gait),
+        atol=1e-11,
+    )
+
+
+def test_centred_sine_reversed_is_mirrored():
+    # SineGait(a).reversed() is alpha(-t) = -alpha(t): the mirror image of the same gait.
+    system = scaled_two_link()
+    g = net_displacement(system, SineGait(1.0))
+    assert np.allclose(net_displacement(system, SineGait(1.0).reversed()), MIRROR * g, atol=1e-11)
+
+
+one_d_gaits = st.one_of(
+    st.builds(
+        SineGait,
+        amplitude=st.floats(0.05, 1.5),
+        offset=st.floats(-1.0, 1.0),
+        phase=st.floats(0.0, 2 * np.pi),
+    ),
+    st.builds(
+        lambda o, c, s: FourierGait([o], np.array(c)[:, None], np.array(s)[:, None]),
+        st.floats(-0.5, 0.5),
+        st.lists(st.floats(-0.5, 0.5), min_size=2, max_size=2),
+        st.lists(st.floats(-0.5, 0.5), min_size=2, max_size=2),
+    ),
+    st.builds(
+        lambda a, b, c: WaypointGait([a, b, c, a]),
+        st.floats(-1.0, 1.0),
+        st.floats(1.1, 1.5),
+        st.floats(-1.5, -1.1),
+    ),
+)
+
+
+@FEW
+@given(gait=one_d_gaits)
+def test_scallop_theorem_every_one_d_gait(gait):
+    # Purcell: a reversible swimmer with one joint cannot move, whatever the gait.
+    sol = solve_gait(viscous_two_link(), gait)
+    assert sol.scale > 0
+    assert np.max(np.abs(sol.displacement)) <= 1e-10 * sol.scale
+
+
+def test_scallop_with_equal_forward_backward_scaled_drag():
+    system = LinkChain([0.3, 0.7], ScaledDrag(forward=2.0, backward=2.0, lateral=5.0))
+    sol = solve_gait(system, SineGait(1.1, offset=0.3))
+    assert np.max(np.abs(sol.displacement)) < 1e-10 * sol.scale
+
+
+def test_waypoint_gait_matches_dop853():
+    # Triangle 0.9 -> -0.6 -> 0.9 at speed 1.5/pi: velocity jumps at t = 0, pi; alpha = 0 at
+    # t = 0.9/rate and pi + 0.6/rate (linear legs: closed form). DOP853 restarted there.
+    system = scaled_two_link()
+    gait = WaypointGait([0.9, -0.6, 0.9])
+    rate = 1.5 / np.pi
+    breaks = np.array([0.0, 0.9 / rate, np.pi, np.pi + 0.6 / rate, 2 * np.pi])
+    ref = reference_on_pieces(system, gait, breaks)
+    assert np.allclose(net_displacement(system, gait), ref, atol=1e-11)
+
+
+def test_trajectory_consistent_with_net_displacement():
+    system, gait = scaled_three_link(), SineGait([0.8, 0.8], phase=[0.0, np.pi / 2])
+    tr = trajectory(system, gait, n_samples=50)
+    assert tr.t.shape == (50,) and tr.g.shape == (50, 3) and tr.alpha.shape == (50, 2)
+    assert tr.body_velocity.shape == (50, 3) and tr.power.shape == (50,)
+    assert tr.pattern.shape == (50, 3) and tr.pattern.dtype == bool
+    assert np.array_equal(tr.g[0], np.zeros(3))
+    assert np.allclose(tr.g[-1], net_displacement(system, gait), atol=1e-11)
+    assert np.allclose(tr.alpha, gait(tr.t)) and np.all(tr.power >= 0)
+    assert np.allclose(tr.body_velocity, system.body_velocity(tr.alpha, tr.alpha_dot))
+    # pattern = longitudinal link rates < 0 (each link of a scaled chain is asymmetric)
+    assert np.array_equal(tr.pattern, system.drag_pattern(tr.alpha, tr.alpha_dot))
+
+
+def test_trajectory_poses_against_dop853():
+    system, gait = scaled_two_link(), SineGait(1.0)
+    tr = trajectory(system, gait, n_samples=9)  # t = k*pi/4
+    ref = reference_on_pieces(system, gait, [0.0, np.pi / 4, np.pi / 2])
+    assert np.allclose(tr.g[2], ref, atol=1e-11)
+
+
+def test_bad_input():
+    system = scaled_two_link()
+    with pytest.raises(ValueError, match="dimension"):
+        net_displacement(system, SineGait([1.0, 1.0]))
+    with pytest.raises(TypeError, match="gait"):
+        net_displacement(system, lambda t: t)
+    with pytest.raises(TypeError, match="system"):
+        net_displacement("swimmer", SineGait(1.0))
+    with pytest.raises(ValueError, match="rtol"):
+        net_displacement(system, SineGait(1.0), rtol=0.0)
+    with pytest.raises(ValueError, match="rtol"):
+        net_displacement(system, SineGait(1.0), rtol=1e-16)
+    with pytest.raises(ValueError, match="n_samples"):
+        trajectory(system, SineGait(1.0), n_samples=1)
+    with pytest.raises(TypeError, match="n_samples"):
+        trajectory(system, SineGait(1.0), n_samples=2.5)
