@@ -6,9 +6,9 @@ switches (for ``m = 1`` also where :math:`\dot\alpha = 0`) and where the gait's 
 
 1. samples the *switching functions* (the rates of the direction-dependent channels at the exact
    solution, and :math:`\dot\alpha` itself when ``m = 1``) and, in every sampling interval where
-   their sign pattern changes, **locates** the switch as the first root of the consistency margin
-   of the left pattern's cone, :math:`\min_k \sigma_k r_k(t; s_L)` (Illinois regula falsi with
-   bisection safeguard, to rounding in ``t``);
+   their sign pattern changes, **locates** the switch as the first time a channel leaves the
+   left pattern's cone: the earliest root of the signed rates :math:`\sigma_k r_k(t; s_L)`
+   computed on that cone (smooth in ``t``; Illinois regula falsi, to rounding in ``t``);
 2. integrates each switch-free segment with the sixth-order Magnus method on three
    Gauss–Legendre nodes per step, :math:`g_{n+1} = g_n \exp\Omega_n`, using
    :func:`finsler.se2.exp`; step sizes are halved until two successive results agree to the
@@ -97,48 +97,54 @@ class _Switching:
         return self.from_solution(rates, alpha_dot)
 
 
-def _margin(values, pattern):
-    """Consistency margin ``min_k sigma_k v_k`` of ``pattern``, ``shape=[N]``."""
-    signed = np.where(pattern, -values, values)
-    return np.min(signed, axis=1, initial=np.inf)
+def _signed(values, pattern):
+    """Channel values signed so that the pattern is consistent where all are >= 0."""
+    return np.where(pattern, -values, values)
 
 
 def _locate(sw, lo, hi, pattern, t_tol):
     """First exit time from the cone of ``pattern`` in each bracket ``(lo, hi)``.
 
-    Returns the times and a bool array marking brackets where the margin did not change sign.
+    Each channel whose signed rate on the cone is positive at ``lo`` and negative at ``hi`` is
+    a smooth function of time there; its root is found by Illinois regula falsi (stopped when
+    the value is zero to rounding or the bracket is below ``t_tol``) and the earliest root of
+    the bracket is the switch. Returns the times and a bool array marking brackets where no
+    channel changes sign.
     """
-    f_lo = _margin(sw.on_cone(lo, pattern), pattern)
-    f_hi = _margin(sw.on_cone(hi, pattern), pattern)
-    bad = ~((f_lo > 0) & (f_hi < 0))
-    lo, hi, f_lo, f_hi = lo.copy(), hi.copy(), f_lo.copy(), f_hi.copy()
-    lo[bad] = hi[bad]  # leave bad brackets alone
-    side = np.zeros(lo.size, dtype=int)  # which end moved last: -1 lo, +1 hi
-    width = hi - lo
+    f_lo = _signed(sw.on_cone(lo, pattern), pattern)
+    f_hi = _signed(sw.on_cone(hi, pattern), pattern)
+    crossing = (f_lo > 0) & (f_hi < 0)
+    bad = ~np.any(crossing, axis=1)
+    pair, chan = np.nonzero(crossing)  # one root search per (bracket, channel)
+    a, b = lo[pair], hi[pair]
+    fa, fb = f_lo[pair, chan], f_hi[pair, chan]
+    f_tol = 1e-14 * np.maximum(fa, -fb)
+    root = 0.5 * (a + b)
+    done = np.zeros(pair.size, dtype=bool)
+    side = np.zeros(pair.size, dtype=int)  # which end moved last: -1 lo, +1 hi
     for _ in range(200):
-        active = (hi - lo) > t_tol
-        if not active.any():
+        idx = np.flatnonzero(~done & ((b - a) > t_tol))
+        if idx.size == 0:
             break
-        idx = np.flatnonzero(active)
-        a, b, fa, fb = lo[idx], hi[idx], f_lo[idx], f_hi[idx]
-        c = b - fb * (b - a) / (fb - fa)
-        slow = (b - a) > 0.5 * width[idx]  # bracket did not halve: bisect this time
-        c = np.where(slow | ~((c > a) & (c < b)), 0.5 * (a + b), c)
-        width[idx] = b - a
-        fc = _margin(sw.on_cone(c, pattern[idx]), pattern[idx])
+        ai, bi, fai, fbi = a[idx], b[idx], fa[idx], fb[idx]
+        c = bi - fbi * (bi - ai) / (fbi - fai)
+        c = np.where((c > ai) & (c < bi), c, 0.5 * (ai + bi))
+        pat = pattern[pair[idx]]
+        fc = _signed(sw.on_cone(c, pat), pat)[np.arange(idx.size), chan[idx]]
         up = fc > 0
         s = side[idx]
         # Illinois: halve the stale end's value when the same end moves twice in a row.
-        fb = np.where(up & (s == -1), 0.5 * fb, fb)
-        fa = np.where(~up & (s == 1), 0.5 * fa, fa)
-        lo[idx] = np.where(up, c, a)
-        f_lo[idx] = np.where(up, fc, fa)
-        hi[idx] = np.where(up, b, c)
-        f_hi[idx] = np.where(up, fb, fc)
+        fbi = np.where(up & (s == -1), 0.5 * fbi, fbi)
+        fai = np.where(~up & (s == 1), 0.5 * fai, fai)
+        a[idx], fa[idx] = np.where(up, c, ai), np.where(up, fc, fai)
+        b[idx], fb[idx] = np.where(up, bi, c), np.where(up, fbi, fc)
         side[idx] = np.where(up, -1, 1)
-        exact = fc == 0
-        lo[idx[exact]] = hi[idx[exact]] = c[exact]
-    return 0.5 * (lo + hi), bad
+        root[idx] = c
+        done[idx] = np.abs(fc) <= f_tol[idx]
+    root[~done] = 0.5 * (a + b)[~done]
+    first = np.full(lo.size, np.inf)
+    np.minimum.at(first, pair, root)
+    return np.where(bad, 0.5 * (lo + hi), first), bad
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,71 @@
+"""Net displacement of SineGait(1.0) on scaled_two_link(): ours vs scipy DOP853 (no switch handling).
+
+Run: .venv/bin/python benchmarks/bench_integrate.py
+
+The reference is established independently of both: DOP853 at rtol 1e-13 restarted at the
+switch times known in closed form (the paper's quadrant structure: alpha = 0 or alpha_dot = 0,
+i.e. t = k*pi/2), and checked against itself at rtol 1e-12.
+"""
+
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from analysis import SineGait, net_displacement
+from systems import scaled_two_link
+
+
+def rhs(system, gait):
+    def f(t, y):
+        a, ad = gait.state(np.array([t]))
+        xi = system.body_velocity(a, ad)[0]
+        c, s = np.cos(y[2]), np.sin(y[2])
+        return [c * xi[0] - s * xi[1], s * xi[0] + c * xi[1], xi[2]]
+
+    return f
+
+
+def dop853(system, gait, breaks, rtol, atol):
+    y, nfev = np.zeros(3), 0
+    for a, b in zip(breaks[:-1], breaks[1:], strict=True):
+        sol = solve_ivp(rhs(system, gait), (a, b), y, method="DOP853", rtol=rtol, atol=atol)
+        y, nfev = sol.y[:, -1], nfev + sol.nfev
+    return y, nfev
+
+
+def best_time(fn, repeat):
+    times, out = [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return min(times), out
+
+
+def main():
+    system, gait = scaled_two_link(), SineGait(1.0)
+    switches = np.arange(5) * np.pi / 2
+    ref, _ = dop853(system, gait, switches, 1e-13, 1e-16)
+    ref12, _ = dop853(system, gait, switches, 1e-12, 1e-15)
+    scale = np.linalg.norm(ref)
+    print(
+        f"reference g(T) = {ref}  (self-check vs rtol 1e-12: {np.linalg.norm(ref - ref12) / scale:.1e})"
+    )
+
+    t_ours, ours = best_time(lambda: net_displacement(system, gait, rtol=1e-10), 10)
+    t_sp, (sp, nfev) = best_time(
+        lambda: dop853(system, gait, np.array([0.0, gait.period]), 1e-10, 1e-12), 3
+    )
+    rows = [
+        ("analysis.net_displacement (rtol 1e-10)", t_ours, ours, "-"),
+        ("scipy solve_ivp DOP853 rtol 1e-10 atol 1e-12", t_sp, sp, str(nfev)),
+    ]
+    print(f"{'method':48s} {'time [ms]':>10s} {'rel. error':>11s} {'RHS evals':>10s}")
+    for name, t, g, n in rows:
+        print(f"{name:48s} {t * 1e3:10.2f} {np.linalg.norm(g - ref) / scale:11.2e} {n:>10s}")
+    print(f"speed-up: {t_sp / t_ours:.1f}x")
+
+
+if __name__ == "__main__":
+    main()
