@@ -2,23 +2,36 @@
 
 from .cost import GaitCost, gait_cost
 from .gaits import AbstractGait, FourierGait, SineGait, WaypointGait
+from .height import FanGrid, HeightFunctions, fan_grid, first_harmonic, height_functions
 from .integrate import GaitSolution, Trajectory, net_displacement, solve_gait, trajectory
+from .local_optimizer import LocalOptimum, fit_fourier, gait_objective, local_optimize
 from .motility import connection_fan, even_part, motility, motility_difference, odd_part
 from .prediction import Prediction, compare_prediction, motility_integral, predicted_displacement
+from .serpenoid import SerpenoidGait
 
 __all__: list[str] = [
     "AbstractGait",
+    "FanGrid",
     "FourierGait",
     "GaitCost",
     "GaitSolution",
+    "HeightFunctions",
+    "LocalOptimum",
     "Prediction",
+    "SerpenoidGait",
     "SineGait",
     "Trajectory",
     "WaypointGait",
     "compare_prediction",
     "connection_fan",
     "even_part",
+    "fan_grid",
+    "first_harmonic",
+    "fit_fourier",
     "gait_cost",
+    "gait_objective",
+    "height_functions",
+    "local_optimize",
     "motility",
     "motility_difference",
     "motility_integral",

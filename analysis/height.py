@@ -186,12 +186,7 @@ def fan_grid(system, alpha, resolution: int = 256) -> FanGrid:
     last = np.maximum(counts - 1, 0)
     pad = np.arange(s_max)[None, :] > last[:, None]
     sector_pats = np.where(pad[..., None], sector_pats[np.arange(n), last][:, None], sector_pats)
-    # Built from the dissipation directly (not PiecewiseConnection.cone_map, which cannot
-    # reshape an empty pattern axis when the drag is reversible).
-    diss = system.dissipation(np.repeat(flat, s_max, axis=0))
-    mask = np.zeros((diss.n_channels, n * s_max), dtype=bool)
-    mask[diss.asymmetric] = sector_pats.reshape(n * s_max, -1).T
-    maps = np.moveaxis(diss.cone_map(mask), -1, 0).reshape(n, s_max, 3, 2)
+    maps = conn.cone_map(flat[:, None, :], sector_pats)  # [n, S, 3, 2]
     return FanGrid(
         alpha=alpha,
         boundaries=bounds.reshape(batch + (s_max + 1,)),

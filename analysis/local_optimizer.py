@@ -1,0 +1,327 @@
+r"""A sysplotter-style local gait optimizer: Fourier-series gait + SQP (the baseline).
+
+sysplotter refines a gait by fitting it with a fourth-order Fourier series per joint and
+running a gradient-based SQP (MATLAB ``fmincon``) on the coefficients. This module does the
+same with :func:`scipy.optimize.minimize` (``method="SLSQP"``, finite-difference gradients)
+on the objectives of :func:`analysis.optimal.optimize_gait`:
+
+``"displacement"``
+    net x-displacement per cycle, :math:`\Delta x`;
+``"efficiency"``
+    :math:`\Delta x / \ell` with the Finsler length :math:`\ell = \oint F(\alpha, \dot\alpha)\,dt`.
+
+Both are evaluated on ``n_samples`` equally spaced times, which is spectrally accurate for
+the smooth periodic integrands of a Fourier gait on a reversible system (and second-order
+accurate at the pattern switches of a scaled one). Two models:
+
+``"first_order"``
+    :math:`\Delta x = \oint A_x(\alpha, \dot\alpha)\,dt`, the first-order prediction
+    (MATH.md §5) that the convex relaxation optimises;
+``"exact"``
+    :math:`\Delta x` of the product of exponentials
+    :math:`\prod_j \exp(\xi(t_j)\,\Delta t)` at the sample midpoints, the exact dynamics
+    :math:`\dot g = g\xi` to second order in :math:`\Delta t`.
+
+A joint limit :math:`|\alpha_k(t_j)| \le` ``joint_limit`` is imposed at the samples as linear
+inequality constraints on the coefficients. Like sysplotter, the result is a local optimum of
+the start it is given and carries no bound; run it from several starts.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import minimize
+
+from finsler import AbstractLocomotor, se2
+from finsler._validation import as_positive_scalar, check_choice
+
+from .gaits import AbstractGait, FourierGait, check_gait
+from .integrate import _product  # ordered SE(2) product by a balanced tree
+
+__all__ = [
+    "MODELS",
+    "OBJECTIVES",
+    "LocalOptimum",
+    "fit_fourier",
+    "gait_objective",
+    "local_optimize",
+    "turning_number",
+]
+
+OBJECTIVES = ("displacement", "efficiency")
+MODELS = ("first_order", "exact")
+
+
+def _check_int(value, name, minimum):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an integer, got {type(value).__name__}")
+    if value < minimum:
+        raise ValueError(f"{name} must be >= {minimum}, got {value}")
+    return int(value)
+
+
+def fit_fourier(gait: AbstractGait, n_harmonics: int = 4, n_samples: int = 256) -> FourierGait:
+    r"""Least-squares Fourier fit of a gait with harmonics ``1..n_harmonics`` (sysplotter's ``fourier4``).
+
+    Exact (to rounding) for a gait that is already a Fourier series of at most that order,
+    since the fit is the discrete Fourier transform of ``n_samples > 2·n_harmonics`` samples.
+
+    Parameters
+    ----------
+    gait : AbstractGait
+    n_harmonics : int
+    n_samples : int
+
+    Returns
+    -------
+    FourierGait
+        Same period as ``gait``.
+    """
+    if not isinstance(gait, AbstractGait):
+        raise TypeError(f"gait must be an AbstractGait, got {type(gait).__name__}")
+    n_harmonics = _check_int(n_harmonics, "n_harmonics", 1)
+    n_samples = _check_int(n_samples, "n_samples", 2 * n_harmonics + 1)
+    t = gait.period * np.arange(n_samples) / n_samples
+    coef = np.fft.rfft(gait(t), axis=0) / n_samples  # [n//2 + 1, m]
+    k = slice(1, n_harmonics + 1)
+    return FourierGait(coef[0].real, 2 * coef[k].real, -2 * coef[k].imag, gait.period)
+
+
+@dataclass(frozen=True)
+class _Sampler:
+    """Fourier basis at ``n`` equally spaced times: ``alpha = B c``, ``alpha_dot = D c``."""
+
+    n_harmonics: int
+    dim: int
+    period: float
+    n_samples: int
+
+    @property
+    def n_params(self):
+        return self.dim * (2 * self.n_harmonics + 1)
+
+    def basis(self):
+        w = 2 * np.pi / self.period
+        t = self.period * (np.arange(self.n_samples) + 0.5) / self.n_samples
+        k = np.arange(1, self.n_harmonics + 1)
+        c, s = np.cos(w * np.outer(t, k)), np.sin(w * np.outer(t, k))
+        pos = np.hstack([np.ones((t.size, 1)), c, s])  # [n, 2K + 1]
+        vel = np.hstack([np.zeros((t.size, 1)), -w * k * s, w * k * c])
+        return pos, vel
+
+    def pack(self, gait: FourierGait):
+        return np.concatenate([gait.offset[None], gait.cos, gait.sin]).T.ravel()
+
+    def unpack(self, x):
+        c = x.reshape(self.dim, 2 * self.n_harmonics + 1).T
+        k = self.n_harmonics
+        return FourierGait(c[0], c[1 : k + 1], c[k + 1 :], self.period)
+
+    def states(self, x, pos, vel):
+        c = x.reshape(self.dim, 2 * self.n_harmonics + 1).T  # [2K + 1, m]
+        return pos @ c, vel @ c
+
+
+def turning_number(gait: AbstractGait, n_samples: int = 4096) -> float:
+    r"""Turning number of a planar gait: total rotation of :math:`\dot\alpha` over :math:`2\pi`.
+
+    1 for a simple counter-clockwise loop, −1 clockwise, 0 for a figure eight, ``k`` for a
+    loop traversed ``k`` times. Rounded to the nearest integer only by the caller.
+
+    Parameters
+    ----------
+    gait : AbstractGait
+        With ``dim == 2``; its velocity must not vanish.
+    n_samples : int
+    """
+    if not isinstance(gait, AbstractGait):
+        raise TypeError(f"gait must be an AbstractGait, got {type(gait).__name__}")
+    if gait.dim != 2:
+        raise ValueError(f"gait must be planar (dim 2), got dim {gait.dim}")
+    n_samples = _check_int(n_samples, "n_samples", 8)
+    v = gait.velocity(gait.period * np.arange(n_samples + 1) / n_samples)
+    angle = np.unwrap(np.arctan2(v[:, 1], v[:, 0]))
+    return float((angle[-1] - angle[0]) / (2 * np.pi))
+
+
+def _evaluate(system, alpha, alpha_dot, dt, objective, model):
+    xi = system.body_velocity(alpha, alpha_dot)
+    if model == "exact":
+        dx = _product(se2.exp(xi * dt))[0]
+    else:
+        dx = float(np.sum(xi[:, 0]) * dt)
+    if objective == "displacement":
+        return dx
+    length = float(np.sum(np.sqrt(system.power(alpha, alpha_dot))) * dt)
+    return dx / length if length > 0 else 0.0
+
+
+def gait_objective(
+    system, gait, objective: str = "efficiency", model: str = "exact", n_samples: int = 512
+) -> float:
+    """The objective of a gait on the sampled model this optimizer uses.
+
+    Parameters
+    ----------
+    system : AbstractLocomotor
+    gait : AbstractGait
+    objective : {"displacement", "efficiency"}
+    model : {"first_order", "exact"}
+    n_samples : int
+        Equally spaced sample times (midpoints of ``n_samples`` equal steps).
+
+    Returns
+    -------
+    float
+    """
+    _check_problem(system, gait, objective, model)
+    n_samples = _check_int(n_samples, "n_samples", 8)
+    t = gait.period * (np.arange(n_samples) + 0.5) / n_samples
+    alpha, alpha_dot = gait.state(t)
+    return _evaluate(system, alpha, alpha_dot, gait.period / n_samples, objective, model)
+
+
+def _check_problem(system, gait, objective, model):
+    if not isinstance(system, AbstractLocomotor):
+        raise TypeError(f"system must be an AbstractLocomotor, got {type(system).__name__}")
+    check_gait(system, gait)
+    check_choice(objective, "objective", OBJECTIVES)
+    check_choice(model, "model", MODELS)
+
+
+@dataclass(frozen=True)
+class LocalOptimum:
+    """Result of :func:`local_optimize`.
+
+    Attributes
+    ----------
+    gait : FourierGait
+        The locally optimal gait.
+    value : float
+        Its objective on the optimised (sampled) model.
+    initial_gait : FourierGait
+        The Fourier fit of the start.
+    initial_value : float
+        The start's objective on the same model.
+    objective, model : str
+    history : tuple of float
+        Objective after each SQP iteration.
+    success : bool
+        SLSQP's convergence flag.
+    message : str
+        SLSQP's exit message.
+    n_evaluations : int
+        Objective evaluations (including finite-difference gradients).
+    """
+
+    gait: FourierGait
+    value: float
+    initial_gait: FourierGait
+    initial_value: float
+    objective: str
+    model: str
+    history: tuple
+    success: bool
+    message: str
+    n_evaluations: int
+
+
+def local_optimize(
+    system,
+    initial_gait,
+    objective: str = "efficiency",
+    *,
+    model: str = "exact",
+    joint_limit=None,
+    n_harmonics: int = 4,
+    n_samples: int = 256,
+    max_iterations: int = 200,
+    tolerance: float = 1e-9,
+) -> LocalOptimum:
+    r"""Refine ``initial_gait`` to a local maximum of ``objective`` by SLSQP on Fourier coefficients.
+
+    Parameters
+    ----------
+    system : AbstractLocomotor
+    initial_gait : AbstractGait
+        Start; it is first fitted by a Fourier series of ``n_harmonics`` (its period is kept).
+    objective : {"displacement", "efficiency"}
+        Maximised (see the module docstring).
+    model : {"first_order", "exact"}
+    joint_limit : float, optional
+        :math:`|\alpha_k(t)| \le` ``joint_limit`` at the samples; the fitted start is scaled
+        into the limit if it violates it.
+    n_harmonics, n_samples, max_iterations : int
+    tolerance : float
+        SLSQP's ``ftol``.
+
+    Returns
+    -------
+    LocalOptimum
+    """
+    _check_problem(system, initial_gait, objective, model)
+    n_harmonics = _check_int(n_harmonics, "n_harmonics", 1)
+    n_samples = _check_int(n_samples, "n_samples", 4 * n_harmonics + 2)
+    max_iterations = _check_int(max_iterations, "max_iterations", 1)
+    tolerance = as_positive_scalar(tolerance, "tolerance")
+    start = fit_fourier(initial_gait, n_harmonics)
+    sampler = _Sampler(n_harmonics, system.shape_dim, start.period, n_samples)
+    pos, vel = sampler.basis()
+    dt = start.period / n_samples
+    x0 = sampler.pack(start)
+    constraints = []
+    if joint_limit is not None:
+        limit = as_positive_scalar(joint_limit, "joint_limit")
+        alpha0 = sampler.states(x0, pos, vel)[0]
+        peak = float(np.max(np.abs(alpha0)))
+        if peak > limit:  # shrink the start about the origin into the limit
+            x0 = x0 * (0.999 * limit / peak)
+            start = sampler.unpack(x0)
+        # alpha[j, k] = sum_p pos[j, p] x[k, p]: one linear row per (sample, joint) and sign,
+        # at 8 samples per harmonic (more only makes SLSQP's QP subproblems degenerate).
+        n_check = 8 * (2 * n_harmonics + 1)
+        check = _Sampler(n_harmonics, system.shape_dim, start.period, n_check).basis()[0]
+        rows = np.einsum("jp,kl->jklp", check, np.eye(system.shape_dim)).reshape(
+            n_check * system.shape_dim, -1
+        )
+        for sign in (1.0, -1.0):
+            constraints.append(
+                {
+                    "type": "ineq",
+                    "fun": lambda x, s=sign: limit - s * (rows @ x),
+                    "jac": lambda x, s=sign: -s * rows,
+                }
+            )
+    count = [0]
+
+    def negative(x):
+        count[0] += 1
+        alpha, alpha_dot = sampler.states(x, pos, vel)
+        return -_evaluate(system, alpha, alpha_dot, dt, objective, model)
+
+    history = []
+    initial_value = -negative(x0)
+    res = minimize(
+        negative,
+        x0,
+        method="SLSQP",
+        constraints=constraints,
+        callback=lambda xk: history.append(-negative(xk)),
+        options={"maxiter": max_iterations, "ftol": tolerance},
+    )
+    feasible = all(np.all(c["fun"](res.x) >= -1e-9) for c in constraints)
+    best = res.x if feasible and -res.fun >= initial_value else x0
+    return LocalOptimum(
+        gait=sampler.unpack(best),
+        value=float(-negative(best)),
+        initial_gait=start,
+        initial_value=float(initial_value),
+        objective=objective,
+        model=model,
+        history=tuple(history),
+        success=bool(res.success),
+        message=str(res.message),
+        n_evaluations=count[0],
+    )

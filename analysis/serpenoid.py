@@ -1,0 +1,102 @@
+r"""Serpenoid travelling waves for chains of ``N`` equal links.
+
+A serpenoid curve (Hirose) has a tangent angle sinusoidal in arclength. As a travelling
+wave of slope amplitude :math:`bk` and wavenumber :math:`k` on a body of arclength
+:math:`s \in [0, N\ell]` (tail at 0), link ``i`` with centre :math:`s_i = (i + \tfrac12)\ell`
+is given the tangent angle
+
+.. math:: \theta_i(t) = bk\cos(k s_i + d\,\omega t),\qquad \omega = 2\pi/T,
+
+so that the links sample, at their centres, the tangent of the small-amplitude wave
+:math:`y = b\sin(kx + d\,\omega t)`. With ``direction`` :math:`d = +1` the wave travels toward
+the tail at speed :math:`c = \omega/k` (and the body swims head first). The gait is the joint
+angles :math:`\alpha_j = \theta_{j+1} - \theta_j`; the rigid rotation common to all links is
+left to the dynamics.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from finsler._validation import as_positive_scalar
+
+from .gaits import AbstractGait
+
+__all__ = ["SerpenoidGait"]
+
+
+@dataclass(frozen=True, eq=False)
+class SerpenoidGait(AbstractGait):
+    r"""A serpenoid travelling wave on ``n_joints + 1`` equal links.
+
+    Parameters
+    ----------
+    n_joints : int
+        Number of joints ``m = N − 1`` (>= 1).
+    link_length : float
+        Length :math:`\ell` of every link.
+    slope : float
+        Slope amplitude :math:`bk` (the amplitude of the tangent angle, radians; any sign).
+    wavenumber : float
+        :math:`k > 0`, radians per unit arclength (wavelength :math:`2\pi/k`).
+    period : float
+        ``T > 0``.
+    direction : int
+        +1: the wave travels toward the tail; −1: toward the head.
+    """
+
+    n_joints: int
+    link_length: float
+    slope: float
+    wavenumber: float
+    period: float = 2 * np.pi
+    direction: int = 1
+
+    def __post_init__(self):
+        n = self.n_joints
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ValueError(f"n_joints must be an integer >= 1, got {n!r}")
+        for name in ("link_length", "wavenumber", "period"):
+            object.__setattr__(self, name, as_positive_scalar(getattr(self, name), name))
+        slope = float(self.slope)
+        if not np.isfinite(slope):
+            raise ValueError(f"slope must be finite, got {self.slope!r}")
+        object.__setattr__(self, "slope", slope)
+        if self.direction not in (1, -1) or isinstance(self.direction, bool):
+            raise ValueError(f"direction must be +1 or -1, got {self.direction!r}")
+
+    @property
+    def dim(self) -> int:
+        """Shape-space dimension ``m = n_joints``."""
+        return int(self.n_joints)
+
+    @property
+    def wave_speed(self) -> float:
+        r"""Wave speed :math:`c = \omega / k = 2\pi / (kT)`."""
+        return 2 * np.pi / (self.wavenumber * self.period)
+
+    @property
+    def wavelength(self) -> float:
+        r""":math:`\lambda = 2\pi / k`."""
+        return 2 * np.pi / self.wavenumber
+
+    def _evaluate(self, t):
+        w = 2 * np.pi / self.period
+        s = (np.arange(self.n_joints + 1) + 0.5) * self.link_length
+        arg = self.wavenumber * s + self.direction * w * t[..., None]  # [..., N]
+        theta = self.slope * np.cos(arg)
+        theta_dot = -self.slope * self.direction * w * np.sin(arg)
+        return np.diff(theta, axis=-1), np.diff(theta_dot, axis=-1)
+
+    def reversed(self) -> SerpenoidGait:
+        """The wave travelling the other way (time reversal)."""
+        return SerpenoidGait(
+            self.n_joints,
+            self.link_length,
+            self.slope,
+            self.wavenumber,
+            self.period,
+            -self.direction,
+        )
