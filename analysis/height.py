@@ -54,6 +54,8 @@ import numpy as np
 from finsler import AbstractDissipativeLocomotor
 from finsler._validation import as_float_array
 
+from .plots import pattern_label
+
 __all__ = [
     "FanGrid",
     "HeightFunctions",
@@ -61,7 +63,6 @@ __all__ = [
     "first_harmonic",
     "height_functions",
     "lie_bracket",
-    "pattern_label",
     "plot_fan_maps",
     "plot_height_functions",
 ]
@@ -421,11 +422,6 @@ def plot_height_functions(hf: HeightFunctions, component: int = 0, title: str = 
     return fig
 
 
-def pattern_label(pattern):
-    """Letters of a sign pattern, tail first: ``S`` smooth (forward), ``R`` rough (backward)."""
-    return "".join("R" if b else "S" for b in np.asarray(pattern, dtype=bool))
-
-
 def plot_fan_maps(fan: FanGrid, alpha1, alpha2, title: str = ""):
     """Maps of the fan over a 2-D grid: number of sectors, and where each pattern occurs.
 
@@ -461,7 +457,7 @@ def plot_fan_maps(fan: FanGrid, alpha1, alpha2, title: str = ""):
             axes[code + 1],
             axes_,
             measure[..., code],
-            f"{pattern_label(bits)}: fraction of directions",
+            f"{pattern_label(np.array(bits, dtype=bool))}: fraction of directions",
             cmap="magma",
             symmetric=False,
         )

@@ -10,10 +10,10 @@ from analysis.height import (
     first_harmonic,
     height_functions,
     lie_bracket,
-    pattern_label,
     plot_fan_maps,
     plot_height_functions,
 )
+from analysis.plots import pattern_label
 from finsler import se2
 from systems import purcell, scaled_three_link, scaled_two_link
 
@@ -67,7 +67,7 @@ def test_six_sectors_at_a_generic_shape_and_patterns_two_links_never_show():
     """
     fan = fan_grid(SCALED, np.array([0.5, -0.7]), resolution=1024)
     assert fan.n_sectors == 6
-    labels = {pattern_label(p) for p in fan.patterns[: fan.n_sectors]}
+    labels = {str(p) for p in pattern_label(fan.patterns[: fan.n_sectors])}
     assert "SSS" in labels and len(labels) == 6
     two = scaled_two_link()
     alpha = np.linspace(-2.5, 2.5, 101)[:, None]
@@ -78,7 +78,7 @@ def test_six_sectors_at_a_generic_shape_and_patterns_two_links_never_show():
             two.drag_pattern(alpha, -np.ones_like(alpha)),
         ]
     )
-    assert {pattern_label(p) for p in pats} == {"SR", "RS"}
+    assert set(pattern_label(pats).tolist()) == {"SR", "RS"}
 
 
 def test_reversible_system_has_linear_connection_and_no_line_density():
