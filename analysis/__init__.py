@@ -6,6 +6,7 @@ from .height import FanGrid, HeightFunctions, fan_grid, first_harmonic, height_f
 from .integrate import GaitSolution, Trajectory, net_displacement, solve_gait, trajectory
 from .local_optimizer import LocalOptimum, fit_fourier, gait_objective, local_optimize
 from .motility import connection_fan, even_part, motility, motility_difference, odd_part
+from .optimal import OptimalGait, optimize_gait
 from .prediction import Prediction, compare_prediction, motility_integral, predicted_displacement
 from .serpenoid import SerpenoidGait
 
@@ -17,6 +18,7 @@ __all__: list[str] = [
     "GaitSolution",
     "HeightFunctions",
     "LocalOptimum",
+    "OptimalGait",
     "Prediction",
     "SerpenoidGait",
     "SineGait",
@@ -37,6 +39,7 @@ __all__: list[str] = [
     "motility_integral",
     "net_displacement",
     "odd_part",
+    "optimize_gait",
     "predicted_displacement",
     "solve_gait",
     "trajectory",

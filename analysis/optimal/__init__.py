@@ -1,0 +1,51 @@
+"""Optimal gaits by convex relaxation, with certified gaps (issue 4; MATH.md §5–6).
+
+:func:`optimize_gait` is the entry point; the modules are the pieces: what the problem is
+(:mod:`.problem`), the exact 1-D optimum (:mod:`.interval`), the 2-D grid relaxation
+(:mod:`.relaxation`), extraction of gaits from it (:mod:`.extract`), local refinement on the
+exact dynamics (:mod:`.refine`) and the result (:mod:`.result`).
+"""
+
+from .extract import level_set_loops, stroke_gait
+from .interval import IntervalOptimum, best_ratio_run, max_sum_run, optimize_interval
+from .optimize import DEFAULT_GRID, first_order_objective, optimize_gait
+from .problem import OBJECTIVES, ShapeGrid, first_order_integrals, interval_integrands
+from .refine import Refinement, exact_objective, refine_gait
+from .relaxation import (
+    ORIENTATIONS,
+    DinkelbachStep,
+    GridRelaxation,
+    RelaxationData,
+    RelaxedSolution,
+    maximise_ratio,
+    sample_relaxation_data,
+)
+from .result import OptimalGait, relative_gap
+
+__all__ = [
+    "DEFAULT_GRID",
+    "OBJECTIVES",
+    "ORIENTATIONS",
+    "DinkelbachStep",
+    "GridRelaxation",
+    "IntervalOptimum",
+    "OptimalGait",
+    "RelaxationData",
+    "RelaxedSolution",
+    "Refinement",
+    "ShapeGrid",
+    "best_ratio_run",
+    "exact_objective",
+    "first_order_integrals",
+    "first_order_objective",
+    "interval_integrands",
+    "level_set_loops",
+    "max_sum_run",
+    "maximise_ratio",
+    "optimize_gait",
+    "optimize_interval",
+    "refine_gait",
+    "relative_gap",
+    "sample_relaxation_data",
+    "stroke_gait",
+]

@@ -1,0 +1,218 @@
+r"""The exact 1-D optimum: a maximum-sum interval problem (MATH.md §6).
+
+A 1-D gait sweeps :math:`[a, b]` once each way; its first-order displacement and Finsler
+length are :math:`\int_a^b d` and :math:`\int_a^b f` (:func:`~analysis.optimal.problem.interval_integrands`).
+On a grid of cells both are sums over a run of consecutive cells, so
+
+* the displacement optimum is the maximum-sum run (prefix sums, ``O(n)``), and
+* the efficiency optimum :math:`\max \sum d / \sum f` is found by Dinkelbach's method, each
+  step a maximum-sum run of :math:`d - \lambda f`; it stops after finitely many steps at the
+  exact grid optimum.
+
+The grid optimum is then polished on the continuous integrands (composite Gauss–Legendre
+quadrature, endpoints free within two cells). Because :math:`\int d / \int f \le \sup d/f`
+with equality only in the limit :math:`b - a \to 0`, the unconstrained efficiency optimum of
+any system is an infinitesimal stroke at :math:`\arg\max d/f`; a minimum amplitude makes the
+problem non-degenerate.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import optimize
+
+from .problem import ShapeGrid, interval_integrands
+
+__all__ = ["IntervalOptimum", "best_ratio_run", "max_sum_run", "optimize_interval"]
+
+_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(4)
+_PANELS = 64
+
+
+def max_sum_run(values, min_cells: int = 1):
+    """Run ``values[i:j]`` of maximum sum with ``j - i >= min_cells``.
+
+    Parameters
+    ----------
+    values : array_like, shape=[n]
+    min_cells : int
+
+    Returns
+    -------
+    i, j : int
+        Start and stop (exclusive) of the run.
+    total : float
+        Its sum.
+    """
+    v = np.asarray(values, dtype=float)
+    if v.ndim != 1 or not 1 <= min_cells <= v.size:
+        raise ValueError(f"need a 1-D array with at least min_cells={min_cells} values")
+    prefix = np.concatenate([[0.0], np.cumsum(v)])
+    lowest = np.minimum.accumulate(prefix[: v.size - min_cells + 1])
+    # index of the running minimum: last position where the running minimum was attained
+    hit = prefix[: lowest.size] == lowest
+    where = np.maximum.accumulate(np.where(hit, np.arange(lowest.size), 0))
+    gains = prefix[min_cells:] - lowest
+    k = int(np.argmax(gains))
+    return int(where[k]), k + min_cells, float(gains[k])
+
+
+def best_ratio_run(num, den, min_cells: int = 1, tol: float = 1e-13, max_iter: int = 100):
+    r"""Run maximising :math:`\sum \text{num} / \sum \text{den}` (``den > 0``), by Dinkelbach.
+
+    Returns
+    -------
+    i, j : int
+    ratio : float
+    history : list of (lambda, phi)
+        :math:`\lambda_k` and :math:`\Phi(\lambda_k) = \max_{\text{run}} \sum(\text{num} - \lambda_k \text{den})`.
+    """
+    num, den = np.asarray(num, float), np.asarray(den, float)
+    i, j, _ = max_sum_run(num, min_cells)
+    lam = num[i:j].sum() / den[i:j].sum()
+    history = []
+    for _ in range(max_iter):
+        i2, j2, phi = max_sum_run(num - lam * den, min_cells)
+        history.append((float(lam), float(phi)))
+        if phi <= tol * max(1.0, abs(lam)) * den.sum():
+            break
+        i, j = i2, j2
+        lam = num[i:j].sum() / den[i:j].sum()
+    return i, j, float(lam), history
+
+
+def _integrals(system, a, b):
+    r""":math:`\int_a^b d` and :math:`\int_a^b f` by composite 4-point Gauss–Legendre."""
+    edges = np.linspace(a, b, _PANELS + 1)
+    half = 0.5 * np.diff(edges)
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    x = mid[:, None] + half[:, None] * _GL_NODES
+    d, f = interval_integrands(system, x)
+    w = half[:, None] * _GL_WEIGHTS
+    return float((w * d).sum()), float((w * f).sum())
+
+
+@dataclass(frozen=True)
+class IntervalOptimum:
+    r"""The optimal swept interval of a 1-D shape space.
+
+    Attributes
+    ----------
+    lower, upper : float
+        The interval :math:`[a, b]`.
+    displacement, length : float
+        First-order x-displacement and Finsler length of one sweep each way.
+    value : float
+        The objective (displacement, or displacement / length).
+    grid_value : float
+        The exact optimum over grid intervals, before polishing.
+    degenerate : bool
+        True when the optimum shrinks to the smallest allowed interval (efficiency without a
+        minimum amplitude): the supremum :attr:`limit_value` is approached, not attained.
+    limit_value, limit_shape : float
+        :math:`\sup d/f` and where it is attained (efficiency only; NaN otherwise).
+    history : tuple of (lambda, phi)
+        Dinkelbach iterates on the grid (empty for displacement).
+    """
+
+    lower: float
+    upper: float
+    displacement: float
+    length: float
+    value: float
+    grid_value: float
+    degenerate: bool
+    limit_value: float
+    limit_shape: float
+    history: tuple
+
+
+def optimize_interval(system, objective: str, grid: ShapeGrid, min_amplitude: float = 0.0):
+    """Global optimum over swept intervals ``[a, b] ⊂ [-L, L]`` with ``b - a >= 2 min_amplitude``.
+
+    Parameters
+    ----------
+    system : AbstractDissipativeLocomotor
+        ``shape_dim == 1``.
+    objective : {"displacement", "efficiency"}
+    grid : ShapeGrid
+        ``dim == 1``.
+    min_amplitude : float
+        Smallest half-width of the interval, ``>= 0``.
+
+    Returns
+    -------
+    IntervalOptimum
+    """
+    h, lim = grid.spacing, grid.limit
+    min_cells = max(1, int(np.ceil(2 * min_amplitude / h - 1e-9)))
+    if 2 * min_amplitude > 2 * lim:
+        raise ValueError(
+            f"min_amplitude={min_amplitude} is infeasible with the joint limit {lim}: the "
+            f"swept interval cannot exceed [-{lim}, {lim}]"
+        )
+    if min_amplitude > 0 and min_cells < 2:
+        raise ValueError(
+            f"grid too coarse for min_amplitude={min_amplitude}: cell width {h:.3g} must be "
+            f"at most the amplitude; use a finer grid"
+        )
+    x = grid.edges[:-1, None] + h * 0.5 * (1 + _GL_NODES)  # 4 Gauss points per cell
+    d, f = interval_integrands(system, x)
+    cd, cf = (0.5 * h * (_GL_WEIGHTS * d).sum(-1), 0.5 * h * (_GL_WEIGHTS * f).sum(-1))
+    if objective == "displacement":
+        i, j, _ = max_sum_run(cd, min_cells)
+        history = ()
+
+        def score(nd):
+            return nd[0]
+    else:
+        i, j, _, hist = best_ratio_run(cd, cf, min_cells)
+        history = tuple(hist)
+
+        def score(nd):
+            return nd[0] / nd[1]
+
+    edges = grid.edges
+    grid_value = float(score((cd[i:j].sum(), cf[i:j].sum())))
+    a0, b0 = edges[i], edges[j]
+    width = max(2 * min_amplitude, 1e-9)
+
+    degenerate = objective == "efficiency" and j - i == min_cells and min_amplitude == 0
+    a, b = a0, b0
+    if not degenerate:  # a degenerate optimum would only shrink further: keep the grid cell
+        res = optimize.minimize(
+            lambda p: -score(_integrals(system, p[0], p[1])),
+            [a0, b0],
+            method="SLSQP",
+            bounds=[(max(-lim, a0 - 2 * h), a0 + 2 * h), (b0 - 2 * h, min(lim, b0 + 2 * h))],
+            constraints=[{"type": "ineq", "fun": lambda p: p[1] - p[0] - width}],
+            options={"ftol": 1e-14, "maxiter": 100},
+        )
+        if res.success and -res.fun >= grid_value:
+            a, b = float(max(-lim, res.x[0])), float(min(lim, res.x[1]))
+    disp, length = _integrals(system, a, b)
+    limit_value = limit_shape = float("nan")
+    if objective == "efficiency":
+        ratio = d / f
+        k = np.unravel_index(np.argmax(ratio), ratio.shape)
+        s = optimize.minimize_scalar(
+            lambda t: -np.divide(*interval_integrands(system, t)),
+            bounds=(max(-lim, x[k] - h), min(lim, x[k] + h)),
+            method="bounded",
+            options={"xatol": 1e-12},
+        )
+        limit_value, limit_shape = float(-s.fun), float(s.x)
+    return IntervalOptimum(
+        a,
+        b,
+        disp,
+        length,
+        float(score((disp, length))),
+        grid_value,
+        bool(degenerate),
+        limit_value,
+        limit_shape,
+        history,
+    )

@@ -1,0 +1,246 @@
+r"""``optimize_gait``: globally optimal gaits with a certified gap (issue 4, MATH.md §5–6).
+
+* ``m = 1``: the exact optimum over swept intervals (:mod:`.interval`).
+* ``m = 2``: the grid relaxation (:mod:`.relaxation`) for both orientations, thresholded
+  into loops (:mod:`.extract`), evaluated exactly, then refined locally on the exact
+  dynamics (:mod:`.refine`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from analysis.gaits import SineGait
+from analysis.local_optimizer import fit_fourier
+from finsler import AbstractDissipativeLocomotor
+from finsler._validation import as_positive_scalar
+
+from .extract import level_set_loops, stroke_gait
+from .interval import optimize_interval
+from .problem import ShapeGrid, check_limit, check_objective, first_order_integrals
+from .refine import exact_objective, refine_gait
+from .relaxation import (
+    ORIENTATIONS,
+    DinkelbachStep,
+    GridRelaxation,
+    maximise_ratio,
+    sample_relaxation_data,
+)
+from .result import OptimalGait, relative_gap
+
+__all__ = ["DEFAULT_GRID", "optimize_gait"]
+
+#: Default cells per axis.
+DEFAULT_GRID = {1: 1024, 2: 48}
+
+
+def _nonneg(value, name):
+    if value == 0:
+        return 0.0
+    return as_positive_scalar(value, name)
+
+
+def first_order_objective(system, gait, objective):
+    """The objective of ``gait`` under the first-order model (line integrals)."""
+    x, ell = first_order_integrals(system, gait)
+    return x if objective == "displacement" else x / ell
+
+
+def optimize_gait(
+    system,
+    objective,
+    joint_limit=None,
+    grid=None,
+    *,
+    min_amplitude=0.0,
+    min_area=0.0,
+    max_length=None,
+    n_directions=16,
+    refine=True,
+    n_harmonics=3,
+    refine_iterations=15,
+) -> OptimalGait:
+    r"""The gait maximising net x-displacement, or x-displacement per Finsler length.
+
+    Parameters
+    ----------
+    system : AbstractDissipativeLocomotor
+        A 1-D (two-link) or 2-D (three-link) shape space.
+    objective : {"displacement", "efficiency"}
+        Net x-displacement per cycle, or that divided by the Finsler length :math:`\oint F`.
+    joint_limit : float, optional
+        :math:`|\alpha_k| \le` ``joint_limit`` for every joint, in ``(0, π]``; default π.
+    grid : int, optional
+        Cells per axis (default :data:`DEFAULT_GRID`).
+    min_amplitude : float
+        1-D only: smallest half-width of the swept interval.
+    min_area : float
+        2-D only: smallest shape-space area enclosed by the loop (relaxed: :math:`h^2\sum u`).
+    max_length : float, optional
+        2-D displacement only: Finsler-length budget. Required for a non-reversible system,
+        whose first-order displacement is unbounded over closed curves (retraced zig-zags add
+        even-part displacement without end).
+    n_directions : int
+        2-D: sampled tangent directions (multiple of 8).
+    refine : bool
+        2-D: refine the extracted gait locally on the exact dynamics.
+    n_harmonics : int
+        Fourier harmonics of the refined gait.
+    refine_iterations : int
+        SLSQP iterations of the refinement.
+
+    Returns
+    -------
+    OptimalGait
+
+    Raises
+    ------
+    ValueError
+        Unknown objective, infeasible limits, a grid too coarse for the requested gait,
+        options that do not apply to the shape dimension.
+    """
+    if not isinstance(system, AbstractDissipativeLocomotor):
+        raise TypeError(
+            f"system must be an AbstractDissipativeLocomotor, got {type(system).__name__}"
+        )
+    objective = check_objective(objective)
+    m = system.shape_dim
+    if m not in DEFAULT_GRID:
+        raise ValueError(f"optimize_gait handles 1-D and 2-D shape spaces, this system has m={m}")
+    limit = check_limit(joint_limit)
+    shape_grid = ShapeGrid(m, limit, DEFAULT_GRID[m] if grid is None else grid)
+    min_amplitude = _nonneg(min_amplitude, "min_amplitude")
+    min_area = _nonneg(min_area, "min_area")
+    if max_length is not None:
+        max_length = as_positive_scalar(max_length, "max_length")
+    if m == 1:
+        if min_area or max_length is not None:
+            raise ValueError("min_area and max_length apply to 2-D shape spaces; use min_amplitude")
+        return _optimize_1d(system, objective, shape_grid, min_amplitude)
+    if min_amplitude:
+        raise ValueError("min_amplitude applies to 1-D shape spaces; use min_area for loops")
+    h = shape_grid.spacing
+    if min_area > (2 * limit - 2 * h) ** 2:
+        raise ValueError(
+            f"min_area={min_area} is infeasible: the joint-limit box holds at most "
+            f"{(2 * limit - 2 * h) ** 2:.4g} inside its outer ring of cells"
+        )
+    if 0 < min_area < 4 * h**2:
+        raise ValueError(
+            f"grid too coarse for min_area={min_area}: a loop needs at least 4 cells of area "
+            f"{h**2:.3g}; use a finer grid"
+        )
+    if max_length is not None and objective != "displacement":
+        raise ValueError("max_length is a budget for the displacement objective")
+    return _optimize_2d(
+        system,
+        objective,
+        shape_grid,
+        min_area,
+        max_length,
+        n_directions,
+        refine,
+        n_harmonics,
+        refine_iterations,
+    )
+
+
+def _optimize_1d(system, objective, grid, min_amplitude):
+    iv = optimize_interval(system, objective, grid, min_amplitude)
+    gait = SineGait(0.5 * (iv.upper - iv.lower), 0.5 * (iv.upper + iv.lower))
+    fo = first_order_objective(system, gait, objective)
+    return OptimalGait(
+        gait=gait,
+        objective=objective,
+        value=exact_objective(system, gait, objective),
+        first_order_value=fo,
+        bound=iv.value,
+        gap=relative_gap(iv.value, fo),
+        orientation="sweep",
+        degenerate=iv.degenerate,
+        history=iv.history,
+        grid=grid,
+        orientation_bounds={"sweep": iv.value},
+        interval=iv,
+        limit_value=iv.limit_value,
+    )
+
+
+def _shrink_to_budget(system, gait, max_length):
+    """Scale a loop about its centroid until its Finsler length is within the budget."""
+    for _ in range(20):
+        ell = first_order_integrals(system, gait)[1]
+        if ell <= max_length:
+            return gait
+        pts = gait.points
+        centre = pts[:-1].mean(axis=0)
+        gait = type(gait)(centre + (pts - centre) * (0.98 * max_length / ell), gait.period)
+    return gait
+
+
+def _optimize_2d(
+    system, objective, grid, min_area, max_length, n_directions, refine, n_harmonics, iters
+):
+    data = sample_relaxation_data(system, grid, n_directions)
+    if objective == "displacement" and not data.reversible and max_length is None:
+        raise ValueError(
+            "the first-order displacement of a non-reversible system is unbounded over closed "
+            "curves (retraced zig-zags add even-part displacement without end): give "
+            "max_length (a Finsler-length budget) or use objective='efficiency'"
+        )
+    bounds, solutions, history = {}, {}, []
+    for orientation in ORIENTATIONS:
+        relax = GridRelaxation(data, orientation, length_budget=max_length is not None)
+        if objective == "efficiency":
+            bound, sol, steps = maximise_ratio(relax, min_area)
+            history.extend(steps)
+        else:
+            sol = relax.solve(0.0, min_area, max_length)
+            bound = sol.value
+            history.append(
+                DinkelbachStep(
+                    orientation, 0.0, sol.value, sol.displacement, sol.length, sol.solve_time
+                )
+            )
+        bounds[orientation], solutions[orientation] = bound, sol
+    candidates = []
+    for orientation, sol in solutions.items():
+        for _, loop in level_set_loops(sol.u, grid, orientation):
+            if max_length is not None:
+                loop = _shrink_to_budget(system, loop, max_length)
+            candidates.append((first_order_objective(system, loop, objective), orientation, loop))
+    limit_value = float("nan")
+    if objective == "efficiency":
+        ratio = data.stroke_ratio
+        c, k = np.unravel_index(np.argmax(ratio), ratio.shape)
+        limit_value = float(ratio[c, k])
+        stroke = stroke_gait(data.corners.reshape(-1, 2)[c], data.directions[k], 0.5 * grid.spacing)
+        candidates.append((first_order_objective(system, stroke, objective), "stroke", stroke))
+    if not candidates:
+        raise RuntimeError("no level set of the relaxed solution gave a closed loop")
+    fo, orientation, gait = max(candidates, key=lambda c: c[0])
+    bound = max(bounds.values())
+    best_orientation = orientation if orientation in solutions else max(bounds, key=bounds.get)
+    degenerate = orientation == "stroke"
+    refinement = None
+    if refine:
+        start = gait if degenerate else fit_fourier(gait, n_harmonics)
+        refinement = refine_gait(
+            system, start, objective, grid.limit, max_length=max_length, max_iter=iters
+        )
+    return OptimalGait(
+        gait=gait,
+        objective=objective,
+        value=exact_objective(system, gait, objective),
+        first_order_value=fo,
+        bound=bound,
+        gap=relative_gap(bound, fo),
+        orientation=orientation,
+        degenerate=degenerate,
+        history=tuple(history),
+        grid=grid,
+        orientation_bounds=bounds,
+        u=solutions[best_orientation].u,
+        refinement=refinement,
+        limit_value=limit_value,
+    )

@@ -1,0 +1,189 @@
+r"""What the optimal-gait problem is: objectives, integrands and the shape-space grid.
+
+A gait is a closed path in shape space. To first order (MATH.md §5) its net x-displacement
+and its Finsler length are line integrals of positively 1-homogeneous integrands,
+
+.. math:: X_1[\gamma] = \oint A_x(\alpha, \dot\alpha)\,dt,\qquad
+          \ell[\gamma] = \oint F(\alpha, \dot\alpha)\,dt,
+
+both independent of how the path is paced. The objectives are ``"displacement"``
+(:math:`X_1`) and ``"efficiency"`` (:math:`X_1 / \ell`). For ``m = 1`` a gait sweeps an
+interval :math:`[a, b]` once each way and
+
+.. math:: X_1 = \int_a^b d(\alpha)\,d\alpha,\quad d = A_x(\alpha,+1) + A_x(\alpha,-1),\qquad
+          \ell = \int_a^b f(\alpha)\,d\alpha,\quad f = F(\alpha,+1) + F(\alpha,-1).
+
+For ``m = 2`` the integrands are sampled at ``J`` unit directions :math:`\tau_k` on a grid
+of cells (:class:`ShapeGrid`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from analysis.gaits import AbstractGait, check_gait
+from finsler._validation import as_positive_scalar, check_choice
+
+__all__ = [
+    "OBJECTIVES",
+    "ShapeGrid",
+    "check_limit",
+    "check_objective",
+    "unit_directions",
+    "directional_integrands",
+    "first_order_integrals",
+    "interval_integrands",
+]
+
+OBJECTIVES = ("displacement", "efficiency")
+
+#: Default joint range when no joint limit is given: the full joint angle range (−π, π).
+FULL_RANGE = np.pi
+
+_MIN_CELLS = {1: 16, 2: 8}
+
+
+def check_limit(joint_limit) -> float:
+    """The joint limit as a float in ``(0, π]``; ``None`` means the full range π."""
+    if joint_limit is None:
+        return FULL_RANGE
+    limit = as_positive_scalar(joint_limit, "joint_limit")
+    if limit > FULL_RANGE:
+        raise ValueError(
+            f"joint_limit must be in (0, π] (a joint angle beyond π folds the links through each "
+            f"other), got {joint_limit!r}"
+        )
+    return limit
+
+
+@dataclass(frozen=True)
+class ShapeGrid:
+    r"""A uniform grid of ``n`` cells per axis over the box :math:`[-L, L]^m`.
+
+    Parameters
+    ----------
+    dim : int
+        Shape-space dimension ``m`` (1 or 2).
+    limit : float
+        Half-width ``L`` of the box (the joint limit).
+    n : int
+        Cells per axis; at least 16 for ``m = 1`` and 8 for ``m = 2``.
+    """
+
+    dim: int
+    limit: float
+    n: int
+
+    def __post_init__(self):
+        if self.dim not in _MIN_CELLS:
+            raise ValueError(f"dim must be 1 or 2, got {self.dim!r}")
+        if isinstance(self.n, bool) or not isinstance(self.n, (int, np.integer)):
+            raise TypeError(f"grid must be an integer number of cells, got {type(self.n).__name__}")
+        if self.n < _MIN_CELLS[self.dim]:
+            raise ValueError(
+                f"grid too coarse: need at least {_MIN_CELLS[self.dim]} cells per axis for a "
+                f"{self.dim}-D shape space, got {self.n}"
+            )
+        object.__setattr__(self, "n", int(self.n))
+        object.__setattr__(self, "limit", check_limit(self.limit))
+
+    @property
+    def spacing(self) -> float:
+        """Cell width ``h = 2L / n``."""
+        return 2 * self.limit / self.n
+
+    @property
+    def edges(self):
+        """Cell boundaries along one axis, ``shape=[n + 1]``."""
+        return np.linspace(-self.limit, self.limit, self.n + 1)
+
+    @property
+    def centres(self):
+        """Cell centres along one axis, ``shape=[n]``."""
+        e = self.edges
+        return 0.5 * (e[1:] + e[:-1])
+
+    def points(self):
+        """Cell centres as shapes: ``[n, 1]`` for ``m = 1``, ``[n, n, 2]`` (``ij`` order) for ``m = 2``."""
+        c = self.centres
+        if self.dim == 1:
+            return c[:, None]
+        return np.stack(np.meshgrid(c, c, indexing="ij"), axis=-1)
+
+
+def check_objective(objective) -> str:
+    """Raise unless ``objective`` is one of :data:`OBJECTIVES`."""
+    return check_choice(objective, "objective", OBJECTIVES)
+
+
+def interval_integrands(system, alpha):
+    r"""The 1-D integrands :math:`d(\alpha)` and :math:`f(\alpha)` at shapes ``alpha``.
+
+    Parameters
+    ----------
+    system : AbstractDissipativeLocomotor
+        With ``shape_dim == 1``.
+    alpha : array_like, shape=[...]
+
+    Returns
+    -------
+    d, f : ndarray, shape=[...]
+        First-order x-displacement and Finsler length per unit swept angle of one
+        back-and-forth sweep.
+    """
+    a = np.asarray(alpha, dtype=float)[..., None, None]
+    tau = np.array([[1.0], [-1.0]])
+    state = system.solve(a, tau)
+    d = state.body_velocity[..., 0].sum(axis=-1)
+    f = np.sqrt(state.power).sum(axis=-1)
+    return d, f
+
+
+def unit_directions(n_directions: int):
+    r"""``J`` unit vectors :math:`\tau_k` at angles :math:`2\pi k/J`, ``shape=[J, 2]``."""
+    th = 2 * np.pi * np.arange(n_directions) / n_directions
+    return np.stack([np.cos(th), np.sin(th)], axis=-1)
+
+
+def directional_integrands(system, alpha, directions):
+    r"""First-order x-velocity and Finsler norm at shapes and unit directions.
+
+    Parameters
+    ----------
+    system : AbstractDissipativeLocomotor
+    alpha : ndarray, shape=[..., m]
+    directions : ndarray, shape=[J, m]
+
+    Returns
+    -------
+    a, F : ndarray, shape=[..., J]
+        :math:`A_x(\alpha, \tau_k)` and :math:`F(\alpha, \tau_k)`.
+    """
+    state = system.solve(np.asarray(alpha)[..., None, :], directions)
+    return state.body_velocity[..., 0], np.sqrt(state.power)
+
+
+def first_order_integrals(system, gait: AbstractGait, n_samples: int = 2048):
+    r"""First-order x-displacement :math:`\oint A_x\,dt` and Finsler length :math:`\oint F\,dt`.
+
+    Midpoint rule on ``n_samples`` equal time steps (exact for a piecewise-constant
+    integrand; second order otherwise). Both are re-pacing invariant.
+
+    Parameters
+    ----------
+    system : AbstractDissipativeLocomotor
+    gait : AbstractGait
+    n_samples : int
+
+    Returns
+    -------
+    displacement, length : float
+    """
+    check_gait(system, gait)
+    t = (np.arange(n_samples) + 0.5) * (gait.period / n_samples)
+    alpha, alpha_dot = gait.state(t)
+    state = system.solve(alpha, alpha_dot)
+    dt = gait.period / n_samples
+    return float(state.body_velocity[:, 0].sum() * dt), float(np.sqrt(state.power).sum() * dt)

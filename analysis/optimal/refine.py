@@ -1,0 +1,144 @@
+r"""Local refinement of a gait on the exact dynamics (Fourier coefficients, SLSQP).
+
+The extracted gait optimises the *first-order* model on a grid; the exact objective
+(:func:`~analysis.net_displacement`, Finsler length by quadrature) differs. Starting from a
+Fourier fit of the extracted loop, SLSQP with finite-difference gradients maximises the exact
+objective subject to the joint limit :math:`|\alpha_k(t)| \le L` (sampled at 64 times) and,
+for efficiency, a Finsler length no smaller than the start's (which keeps it from shrinking
+back to a degenerate stroke) or, for displacement, the length budget.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import optimize
+
+from analysis.gaits import FourierGait
+from analysis.integrate import solve_gait
+
+from .problem import first_order_integrals
+
+__all__ = ["Refinement", "exact_objective", "refine_gait"]
+
+_CONSTRAINT_SAMPLES = 64
+
+
+def exact_objective(system, gait, objective: str, rtol: float = 1e-9) -> float:
+    r"""Net x-displacement (exact integration), or that per Finsler length, from one solve.
+
+    Uses :func:`~analysis.integrate.solve_gait`: its switch-located Gauss–Legendre nodes give
+    both the displacement and :math:`\ell = \int \sqrt{P}\,dt`.
+    """
+    sol = solve_gait(system, gait, rtol)
+    x = float(sol.displacement[0])
+    if objective == "displacement":
+        return x
+    return x / float(np.sum(sol.node_weights * np.sqrt(np.maximum(sol.power, 0.0))))
+
+
+@dataclass(frozen=True)
+class Refinement:
+    """Result of :func:`refine_gait`.
+
+    Attributes
+    ----------
+    gait : FourierGait
+        The refined gait.
+    start_value, value : float
+        Exact objective of the Fourier start and of the refined gait.
+    n_evaluations : int
+        Exact evaluations spent.
+    history : tuple of float
+        Best exact objective after each evaluation that improved it.
+    message : str
+        The optimiser's message.
+    """
+
+    gait: FourierGait
+    start_value: float
+    value: float
+    n_evaluations: int
+    history: tuple
+    message: str
+
+
+def _pack(g: FourierGait):
+    return np.concatenate([g.offset, g.cos.ravel(), g.sin.ravel()])
+
+
+def _unpack(p, m, k, period):
+    return FourierGait(p[:m], p[m : m + k * m].reshape(k, m), p[m + k * m :].reshape(k, m), period)
+
+
+def _inside(g: FourierGait, joint_limit, ts):
+    r"""Shrink ``g`` about its mean (and pull the mean in) until :math:`|\alpha| \le 0.995 L`."""
+    offset = np.clip(g.offset, -0.9 * joint_limit, 0.9 * joint_limit)
+    swing = np.max(np.abs(g(ts) - g.offset), axis=0)
+    room = 0.995 * joint_limit - np.abs(offset)
+    scale = np.min(np.where(swing > room, room / np.maximum(swing, 1e-300), 1.0))
+    return FourierGait(offset, scale * g.cos, scale * g.sin, g.period)
+
+
+def refine_gait(
+    system,
+    start: FourierGait,
+    objective: str,
+    joint_limit: float,
+    max_length: float | None = None,
+    max_iter: int = 20,
+):
+    """Maximise the exact objective over the Fourier coefficients of ``start``.
+
+    Parameters
+    ----------
+    system : AbstractDissipativeLocomotor
+    start : FourierGait
+    objective : {"displacement", "efficiency"}
+    joint_limit : float
+    max_length : float, optional
+        Finsler-length budget (displacement).
+    max_iter : int
+        SLSQP iterations.
+
+    Returns
+    -------
+    Refinement
+    """
+    m, k, period = start.dim, start.cos.shape[0], start.period
+    ts = np.arange(_CONSTRAINT_SAMPLES) * (period / _CONSTRAINT_SAMPLES)
+    start = _inside(start, joint_limit, ts)
+    length0 = first_order_integrals(system, start)[1]
+    best = {"value": -np.inf, "p": _pack(start), "trace": [], "n": 0}
+
+    def f(p):
+        g = _unpack(p, m, k, period)
+        v = exact_objective(system, g, objective)
+        best["n"] += 1
+        if v > best["value"] and np.all(limit(p) >= -1e-9) and np.all(size(p) >= -1e-9):
+            best.update(value=v, p=p.copy())
+            best["trace"].append(v)
+        return -v
+
+    def limit(p):
+        return joint_limit**2 - _unpack(p, m, k, period)(ts).ravel() ** 2
+
+    def size(p):
+        ell = first_order_integrals(system, _unpack(p, m, k, period), 512)[1]
+        if objective == "efficiency":
+            return np.array([ell / length0 - 1.0])
+        return np.array([1.0 - ell / max_length]) if max_length is not None else np.ones(1)
+
+    start_value = -f(_pack(start))
+    res = optimize.minimize(
+        f,
+        _pack(start),
+        method="SLSQP",
+        constraints=[{"type": "ineq", "fun": limit}, {"type": "ineq", "fun": size}],
+        options={"maxiter": max_iter, "ftol": 1e-10, "eps": 1e-6},
+    )
+    gait = _unpack(best["p"], m, k, period)
+    return Refinement(
+        gait, start_value, best["value"], best["n"], tuple(best["trace"]), str(res.message)
+    )

@@ -1,0 +1,330 @@
+r"""The convex relaxation of the 2-D optimal-gait problem on a grid (MATH.md §6).
+
+A simple closed gait is the oriented boundary of a region :math:`\Omega`, :math:`u = 1_\Omega`.
+For a positively 1-homogeneous integrand :math:`\psi(\alpha, \tau)`
+
+.. math:: \oint_{\partial\Omega} \psi(\alpha, \tau)\,ds = \int \psi(\alpha, R\nabla u)\,d\alpha,
+          \qquad R = R_{\mp 90^\circ} \text{ (counter-clockwise / clockwise)}.
+
+Discretisation. ``u`` lives on the ``n × n`` cells, fixed to 0 on the outer ring (the gait
+stays inside the joint-limit box) and relaxed to :math:`[0, 1]`; its forward differences
+:math:`g_c` sit at the ``(n-1)^2`` interior cell corners ``c``. The integrand
+:math:`\psi_\lambda = A_x - \lambda F` is sampled at ``J`` unit directions :math:`\tau_k`, and at
+each corner the rotated gradient is written as a non-negative combination of them:
+
+.. math:: \max_{u, \mu}\; h \sum_{c,k} \mu_{ck}\,\bigl(a_{ck} - \lambda F_{ck}\bigr)
+          \quad\text{s.t.}\quad \sum_k \mu_{ck}\tau_k = R g_c,\ \mu \ge 0,\ 0 \le u \le 1.
+
+For fixed ``u`` the inner maximum over :math:`\mu` is the *concave* 1-homogeneous envelope of
+the sampled :math:`\psi_\lambda` evaluated at :math:`R g_c` (the best decomposition of a
+boundary element into strokes along sampled directions). So the linear part of :math:`A_x`
+passes through exactly (it is the discrete Stokes/height-function term), and the
+non-concave remainder — the even part and the kinks of the piecewise connection, and the
+asymmetry of :math:`F` — is replaced by its concave envelope: the problem is a linear
+programme whose optimum is an upper bound on every grid gait. A retraced stroke
+(:math:`\mu_{ck} = \mu_{ck'}` with :math:`\tau_{k'} = -\tau_k`, ``u = 0``) is feasible: when
+the even part is positive the displacement objective is unbounded (zig-zags add even-part
+displacement without end) unless the Finsler length is budgeted.
+
+Each problem is built once per orientation with :class:`cvxpy.Parameter` ``lambda``, the
+minimum area and the length budget, and re-solved (Dinkelbach) with Clarabel.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cvxpy as cp
+import numpy as np
+import scipy.sparse as sp
+
+from .problem import ShapeGrid, directional_integrands, unit_directions
+
+__all__ = [
+    "ORIENTATIONS",
+    "DinkelbachStep",
+    "GridRelaxation",
+    "RelaxationData",
+    "RelaxedSolution",
+    "maximise_ratio",
+    "sample_relaxation_data",
+]
+
+ORIENTATIONS = ("ccw", "cw")
+
+# relative size below which the sampled even part of A_x is rounding (reversible systems)
+_REVERSIBLE_TOL = 1e-10
+
+
+@dataclass(frozen=True)
+class RelaxationData:
+    r"""Sampled integrands at the interior cell corners.
+
+    Attributes
+    ----------
+    grid : ShapeGrid
+    directions : ndarray, shape=[J, 2]
+    corners : ndarray, shape=[n-1, n-1, 2]
+        Where the integrands are sampled (``ij`` order).
+    a, F : ndarray, shape=[(n-1)^2, J]
+        :math:`A_x(\alpha_c, \tau_k)` and :math:`F(\alpha_c, \tau_k)`, corners in C order.
+    reversible : bool
+        True when the even part of ``a`` is rounding; ``a`` is then made exactly odd.
+    """
+
+    grid: ShapeGrid
+    directions: np.ndarray
+    corners: np.ndarray
+    a: np.ndarray
+    F: np.ndarray
+    reversible: bool
+
+    @property
+    def stroke_ratio(self):
+        r"""Efficiency of a retraced stroke at each corner and direction, ``shape=[(n-1)^2, J]``.
+
+        :math:`(a_k + a_{k'}) / (F_k + F_{k'})` with :math:`\tau_{k'} = -\tau_k`.
+        """
+        opp = _opposite(self.directions.shape[0])
+        return (self.a + self.a[:, opp]) / (self.F + self.F[:, opp])
+
+
+def _opposite(n_directions):
+    return (np.arange(n_directions) + n_directions // 2) % n_directions
+
+
+def sample_relaxation_data(
+    system, grid: ShapeGrid, n_directions: int = 16, arc_samples: int = 3
+) -> RelaxationData:
+    r"""Sample :math:`A_x` and :math:`F` of ``system`` on ``grid`` at ``n_directions`` directions.
+
+    A boundary element with a tangent between two sampled directions is charged the chord
+    interpolation of the samples. To keep the relaxation an upper bound, the samples are
+    corrected on every arc between neighbouring directions, checked at ``arc_samples - 1``
+    interior directions: :math:`a` is raised by its largest excess over the chord and
+    :math:`F` scaled down by its smallest ratio to the chord (:math:`F` is convex, so its
+    chord lies above it), so that :math:`\text{chord}(a) \ge a` and
+    :math:`\text{chord}(F) \le F` at the checked directions. For a reversible system
+    :math:`a` is linear in :math:`\tau` and needs no correction.
+    """
+    if grid.dim != 2:
+        raise ValueError(f"the relaxation needs a 2-D grid, got dim={grid.dim}")
+    if n_directions < 8 or n_directions % 8:
+        raise ValueError(
+            f"n_directions must be a multiple of 8 (to contain the grid directions), got "
+            f"{n_directions}"
+        )
+    s = int(arc_samples)
+    fine = unit_directions(n_directions * s)
+    tau = fine[::s]
+    inner = grid.edges[1:-1]
+    corners = np.stack(np.meshgrid(inner, inner, indexing="ij"), axis=-1)
+    a_f, f_f = directional_integrands(system, corners.reshape(-1, 2), fine)
+    a, F = a_f[:, ::s], f_f[:, ::s]
+    opp = _opposite(n_directions)
+    even = 0.5 * (a + a[:, opp])
+    reversible = bool(np.max(np.abs(even)) <= _REVERSIBLE_TOL * max(np.max(np.abs(a)), 1e-300))
+    if reversible:
+        a = a - even
+    if s > 1:
+        step = 2 * np.pi / n_directions
+        frac = np.arange(1, s) / s
+        w0, w1 = np.sin((1 - frac) * step) / np.sin(step), np.sin(frac * step) / np.sin(step)
+        nxt = np.roll(np.arange(n_directions), -1)
+        idx = np.arange(n_directions)[:, None] * s + np.arange(1, s)  # [J, s-1] fine indices
+        chord_a = w0 * a[:, :, None] + w1 * a[:, nxt, None]
+        chord_f = w0 * F[:, :, None] + w1 * F[:, nxt, None]
+        if not reversible:
+            excess = np.max((a_f[:, idx] - chord_a) / (w0 + w1), axis=-1).clip(min=0.0)
+            a = a + np.maximum(excess, np.roll(excess, 1, axis=1))
+        ratio = np.min(f_f[:, idx] / chord_f, axis=-1).clip(max=1.0)
+        F = F * np.minimum(ratio, np.roll(ratio, 1, axis=1))
+    return RelaxationData(grid, tau, corners, a, F, reversible)
+
+
+def _difference_maps(n):
+    """Sparse forward differences from interior cells to interior corners: ``(Gx, Gy)``."""
+    idx = -np.ones((n, n), dtype=int)
+    idx[1:-1, 1:-1] = np.arange((n - 2) ** 2).reshape(n - 2, n - 2)
+    ci, cj = np.meshgrid(np.arange(n - 1), np.arange(n - 1), indexing="ij")
+    rows = np.arange((n - 1) ** 2)
+
+    def diff(di, dj):
+        plus, base = idx[ci + di, cj + dj].ravel(), idx[ci, cj].ravel()
+        r = np.concatenate([rows[plus >= 0], rows[base >= 0]])
+        c = np.concatenate([plus[plus >= 0], base[base >= 0]])
+        v = np.concatenate([np.ones((plus >= 0).sum()), -np.ones((base >= 0).sum())])
+        return sp.csr_matrix((v, (r, c)), shape=((n - 1) ** 2, (n - 2) ** 2))
+
+    return diff(1, 0), diff(0, 1)
+
+
+@dataclass(frozen=True)
+class RelaxedSolution:
+    r"""One solve of the relaxation.
+
+    Attributes
+    ----------
+    u : ndarray, shape=[n, n]
+        Relaxed indicator on the cells (0 on the outer ring).
+    mu : ndarray, shape=[(n-1)^2, J]
+        Stroke weights at the corners.
+    displacement, length : float
+        :math:`h\sum\mu a` and :math:`h\sum\mu F` at the solution.
+    value : float
+        The optimal objective :math:`h\sum\mu(a - \lambda F)`.
+    status : str
+    solve_time : float
+        Solver time in seconds.
+    """
+
+    u: np.ndarray
+    mu: np.ndarray
+    displacement: float
+    length: float
+    value: float
+    status: str
+    solve_time: float
+
+
+class GridRelaxation:
+    r"""The relaxed problem of one orientation, built once and re-solved for new parameters.
+
+    Parameters
+    ----------
+    data : RelaxationData
+    orientation : {"ccw", "cw"}
+    length_budget : bool
+        Whether to include the constraint :math:`h\sum\mu F \le \ell_{\max}`.
+    """
+
+    def __init__(self, data: RelaxationData, orientation: str, length_budget: bool = False):
+        if orientation not in ORIENTATIONS:
+            raise ValueError(f"orientation must be one of {ORIENTATIONS}, got {orientation!r}")
+        self.data, self.orientation = data, orientation
+        n, h = data.grid.n, data.grid.spacing
+        tau = data.directions if orientation == "ccw" else -data.directions
+        gx, gy = _difference_maps(n)
+        self.u = cp.Variable((n - 2) ** 2, bounds=[0.0, 1.0])
+        self.mu = cp.Variable(data.a.shape, nonneg=True)
+        self.lam = cp.Parameter(name="lambda")
+        self.min_area = cp.Parameter(nonneg=True, name="min_area")
+        self.max_length = cp.Parameter(nonneg=True, name="max_length")
+        self.lam.value, self.min_area.value, self.max_length.value = 0.0, 0.0, 1.0
+        # R_{-90} g = (g_y, -g_x) for counter-clockwise; clockwise flips the directions instead
+        constraints = [
+            self.mu @ tau[:, 0] == gy @ self.u,
+            self.mu @ tau[:, 1] == -(gx @ self.u),
+            h**2 * cp.sum(self.u) >= self.min_area,
+        ]
+        self._disp = h * cp.sum(cp.multiply(data.a, self.mu))
+        self._length = h * cp.sum(cp.multiply(data.F, self.mu))
+        if length_budget:
+            constraints.append(self._length <= self.max_length)
+        self.problem = cp.Problem(cp.Maximize(self._disp - self.lam * self._length), constraints)
+        self.n = n
+
+    def solve(self, lam: float = 0.0, min_area: float = 0.0, max_length: float | None = None):
+        """Solve for the given parameters; returns a :class:`RelaxedSolution`."""
+        self.lam.value, self.min_area.value = float(lam), float(min_area)
+        if max_length is not None:
+            self.max_length.value = float(max_length)
+        self.problem.solve(solver=cp.CLARABEL)
+        status = self.problem.status
+        if status in ("unbounded", "unbounded_inaccurate"):
+            return RelaxedSolution(
+                np.zeros((self.n, self.n)),
+                None,
+                np.inf,
+                np.inf,
+                np.inf,
+                status,
+                self.problem.solver_stats.solve_time,
+            )
+        if status in ("infeasible", "infeasible_inaccurate"):
+            raise ValueError(
+                f"the relaxation is infeasible (min_area={min_area}, max_length={max_length}): "
+                f"no region inside the joint-limit box satisfies the constraints"
+            )
+        if self.u.value is None:
+            raise RuntimeError(f"the relaxation did not solve (status {status!r})")
+        u = np.zeros((self.n, self.n))
+        u[1:-1, 1:-1] = np.clip(self.u.value, 0.0, 1.0).reshape(self.n - 2, self.n - 2)
+        mu = np.maximum(self.mu.value, 0.0)
+        return RelaxedSolution(
+            u,
+            mu,
+            float(self._disp.value),
+            float(self._length.value),
+            float(self.problem.value),
+            status,
+            float(self.problem.solver_stats.solve_time or 0.0),
+        )
+
+
+@dataclass(frozen=True)
+class DinkelbachStep:
+    r"""One re-solve of the relaxation.
+
+    Attributes
+    ----------
+    orientation : str
+    lam : float
+        :math:`\lambda_k`.
+    phi : float
+        Optimal value :math:`\Phi(\lambda_k) = \max (X_1 - \lambda_k \ell)` of the relaxation.
+    displacement, length : float
+        :math:`X_1` and :math:`\ell` of the maximiser.
+    solve_time : float
+    """
+
+    orientation: str
+    lam: float
+    phi: float
+    displacement: float
+    length: float
+    solve_time: float
+
+
+def maximise_ratio(
+    relax: GridRelaxation, min_area: float = 0.0, rtol: float = 1e-6, max_iter: int = 30
+):
+    r"""Relaxed efficiency optimum :math:`\max X_1/\ell` by Dinkelbach's method.
+
+    Starts at the best retraced-stroke efficiency (a feasible point of the relaxation, so
+    :math:`\Phi(\lambda_0) \ge 0` without a minimum area); each step solves the problem at
+    :math:`\lambda_k` and moves to the maximiser's ratio (Newton's method on the convex,
+    decreasing :math:`\Phi`). It stops when :math:`\Phi(\lambda_k) \le \text{rtol}\,\lambda_k \ell`,
+    i.e. when no relaxed point beats :math:`\lambda_k` by more than ``rtol`` relatively.
+
+    Returns
+    -------
+    bound : float
+        The relaxed optimum (an upper bound on the first-order efficiency of every grid gait).
+    solution : RelaxedSolution
+        The maximiser with the largest ratio.
+    history : list of DinkelbachStep
+    """
+    lam = max(float(relax.data.stroke_ratio.max()), 0.0)
+    history, best, best_ratio = [], None, -np.inf
+    for _ in range(max_iter):
+        sol = relax.solve(lam, min_area)
+        history.append(
+            DinkelbachStep(
+                relax.orientation, lam, sol.value, sol.displacement, sol.length, sol.solve_time
+            )
+        )
+        if not np.isfinite(sol.value):
+            raise RuntimeError(
+                f"the relaxation is unbounded at lambda={lam}: a retraced stroke beats it "
+                "(this should not happen from the stroke start)"
+            )
+        ratio = sol.displacement / sol.length if sol.length > 0 else -np.inf
+        if ratio > best_ratio:
+            best, best_ratio = sol, ratio
+        if sol.value <= rtol * abs(lam) * max(sol.length, 1e-300) or sol.length <= 0:
+            break
+        lam = ratio
+    else:
+        raise RuntimeError(f"Dinkelbach did not converge in {max_iter} steps")
+    return max(lam, best_ratio), best, history

@@ -1,0 +1,95 @@
+"""The result of :func:`~analysis.optimal.optimize_gait`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from analysis.gaits import AbstractGait
+
+from .interval import IntervalOptimum
+from .problem import ShapeGrid
+from .refine import Refinement
+
+__all__ = ["OptimalGait", "relative_gap"]
+
+
+def relative_gap(bound: float, achieved: float) -> float:
+    """``(bound - achieved) / |bound|`` (0 when both vanish)."""
+    if bound == achieved:
+        return 0.0
+    return float((bound - achieved) / abs(bound)) if bound != 0 else float("inf")
+
+
+@dataclass(frozen=True)
+class OptimalGait:
+    """An optimal gait with its certificate.
+
+    Attributes
+    ----------
+    gait : AbstractGait
+        The extracted gait (a 1-D sweep, a level-set loop, or a retraced stroke).
+    objective : str
+        ``"displacement"`` or ``"efficiency"``.
+    value : float
+        Objective of :attr:`gait` evaluated exactly (integration of the exact dynamics).
+    first_order_value : float
+        Objective of :attr:`gait` under the first-order model the relaxation optimises.
+    bound : float
+        The relaxation's upper bound on the first-order objective over gaits on the grid
+        (1-D: the exact optimum over intervals).
+    gap : float
+        ``(bound - first_order_value) / |bound|``.
+    orientation : str
+        ``"ccw"``/``"cw"`` (2-D loop), ``"stroke"`` (2-D retraced stroke) or ``"sweep"`` (1-D).
+    degenerate : bool
+        True when the optimum is approached only by gaits shrinking to a point or a retraced
+        stroke (see :attr:`limit_value`).
+    history : tuple
+        Solver history: :class:`~analysis.optimal.relaxation.DinkelbachStep` records (2-D),
+        or ``(lambda, phi)`` pairs of the 1-D Dinkelbach iteration.
+    grid : ShapeGrid
+    orientation_bounds : dict
+        Bound of each orientation (2-D).
+    u : ndarray or None, shape=[n, n]
+        Relaxed indicator of the winning orientation (2-D).
+    refinement : Refinement or None
+        Local refinement on the exact dynamics (2-D).
+    interval : IntervalOptimum or None
+        The 1-D optimum.
+    limit_value : float
+        Supremum approached by degenerate gaits (the best stroke's first-order efficiency);
+        NaN when not applicable.
+    """
+
+    gait: AbstractGait
+    objective: str
+    value: float
+    first_order_value: float
+    bound: float
+    gap: float
+    orientation: str
+    degenerate: bool
+    history: tuple
+    grid: ShapeGrid
+    orientation_bounds: dict
+    u: np.ndarray | None = None
+    refinement: Refinement | None = None
+    interval: IntervalOptimum | None = None
+    limit_value: float = float("nan")
+
+    @property
+    def refined_gait(self):
+        """The refined gait, or :attr:`gait` when there was no refinement."""
+        return self.gait if self.refinement is None else self.refinement.gait
+
+    @property
+    def refined_value(self) -> float:
+        """Exact objective of :attr:`refined_gait`."""
+        return self.value if self.refinement is None else self.refinement.value
+
+    @property
+    def refinement_gain(self) -> float:
+        """Exact objective gained by the refinement (0 without one)."""
+        return self.refined_value - self.value
