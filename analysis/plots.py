@@ -410,15 +410,15 @@ def plot_gait_area(ax, alpha, a_diff, alpha_min, alpha_max, component=0, area=No
     )
     for v, s in ((alpha_min, "a"), (alpha_max, "b")):
         ax.axvline(v, color="k", ls="--", lw=0.8)
-        ax.text(v, ax.get_ylim()[1], rf"$\alpha_{s}$", ha="center", va="bottom")
+        ax.text(v, 0.97, rf" $\alpha_{s}$", ha="left", va="top", transform=ax.get_xaxis_transform())
     ax.set_xlabel(r"joint angle $\alpha$ (rad)")
     ax.set_ylabel(rf"$A^\pm_{{{name}}}$")
-    ax.legend(loc="lower right", fontsize=8)
+    ax.legend(loc="best", fontsize=8)
     ax.grid(alpha=0.3)
     return ax
 
 
-def plot_endpoint(ax, g_path, exact, predicted, n_arc=60):
+def plot_endpoint(ax, g_path, prediction, n_arc=60):
     r"""Exact path and endpoint against the paper's prediction (its Fig. 4(c)).
 
     The prediction :math:`\exp(\Delta g')` is drawn with its dashed arc
@@ -430,8 +430,8 @@ def plot_endpoint(ax, g_path, exact, predicted, n_arc=60):
     ax : matplotlib Axes
     g_path : array_like, shape=[n, 3]
         World poses of the body frame over the run, starting at the identity.
-    exact, predicted : array_like, shape=[3]
-        Exact and predicted net displacement :math:`(x, y, \theta)`.
+    prediction : analysis.prediction.Prediction
+        Exact and predicted displacement of the same gait.
     n_arc : int
         Points on the arc.
 
@@ -440,27 +440,30 @@ def plot_endpoint(ax, g_path, exact, predicted, n_arc=60):
     Axes
     """
     g_path = as_float_array(g_path, "g_path", trailing=3)
-    exact = as_float_array(exact, "exact", trailing=3)
-    predicted = as_float_array(predicted, "predicted", trailing=3)
-    twist = se2.log(predicted)
-    arc = se2.exp(np.linspace(0.0, 1.0, n_arc)[:, None] * twist)
+    arc = prediction.arc(n_arc)
+    exact, predicted = prediction.exact, prediction.predicted
     ax.plot(g_path[:, 0], g_path[:, 1], color="tab:blue", lw=1.2, label="exact path of body frame")
     ax.plot(arc[:, 0], arc[:, 1], "k--", lw=1.2, label=r"arc $\exp(s\,\Delta g')$")
-    scale = 0.15 * max(np.ptp(g_path[:, 0]), np.ptp(g_path[:, 1]), np.hypot(*exact[:2]), 1e-12)
+    miss = max(float(np.hypot(*(exact[:2] - predicted[:2]))), 1e-12)
+    zoom = ax.inset_axes((0.06, 0.06, 0.36, 0.36))
+    for target in (ax, zoom):
+        target.plot(g_path[:, 0], g_path[:, 1], color="tab:blue", lw=1.2)
+        target.plot(arc[:, 0], arc[:, 1], "k--", lw=1.2)
     for pose, colour, label in ((exact, "tab:blue", "exact"), (predicted, "k", "predicted")):
-        ax.annotate(
-            "",
-            xy=pose[:2] + scale * np.array([np.cos(pose[2]), np.sin(pose[2])]),
-            xytext=pose[:2],
-            arrowprops={"arrowstyle": "-|>", "color": colour},
-        )
         ax.plot(
             *pose[:2],
             "o",
             color=colour,
             ms=5,
-            label=f"{label} ({pose[0]:+.4f}, {pose[1]:+.4f}, {pose[2]:+.4f})",
+            label=f"{label} (x, y, θ) = ({pose[0]:+.4f}, {pose[1]:+.4f}, {pose[2]:+.4f})",
         )
+        zoom.plot(*pose[:2], "o", color=colour, ms=5)
+    centre = 0.5 * (exact[:2] + predicted[:2])
+    zoom.set_xlim(centre[0] - 2 * miss, centre[0] + 2 * miss)
+    zoom.set_ylim(centre[1] - 2 * miss, centre[1] + 2 * miss)
+    zoom.set_aspect("equal")
+    zoom.set_title(f"endpoints, miss {miss:.2e}", fontsize=7)
+    zoom.tick_params(labelsize=6)
     ax.plot(0, 0, "s", color="0.3", ms=5, label="start")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x (body lengths)")
