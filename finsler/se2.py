@@ -23,10 +23,6 @@ __all__ = [
     "wrap_angle",
 ]
 
-# Below this |omega| the series expansions are used: their truncation error is
-# O(omega^4) ~ 1e-24, far under double precision.
-_SMALL = 1e-6
-
 
 def identity(batch_shape=()):
     """Identity element(s), ``shape=[*batch_shape, 3]``."""
@@ -36,16 +32,18 @@ def identity(batch_shape=()):
 def wrap_angle(theta):
     r"""Wrap angles to :math:`(-\pi, \pi]`."""
     theta = np.asarray(theta, dtype=float)
-    return -np.remainder(-theta + np.pi, 2 * np.pi) + np.pi
+    inside = (theta > -np.pi) & (theta <= np.pi)  # kept exact (no rounding of small angles)
+    return np.where(inside, theta, -np.remainder(-theta + np.pi, 2 * np.pi) + np.pi)
 
 
 def _sinc_terms(w):
-    """Return ``(sin w / w, (1 - cos w) / w)``, accurate near 0."""
-    small = np.abs(w) < _SMALL
-    ws = np.where(small, 1.0, w)
-    a = np.where(small, 1.0 - w**2 / 6.0, np.sin(ws) / ws)
-    b = np.where(small, w / 2.0 - w**3 / 24.0, (1.0 - np.cos(ws)) / ws)
-    return a, b
+    r"""Return ``(sin w / w, (1 - cos w) / w)``, accurate to rounding for every ``w``.
+
+    The second is evaluated as :math:`\sin(w/2)\,\mathrm{sinc}(w/2)`, which has no
+    cancellation near 0 (``(1 - cos w) / w`` loses half its digits there).
+    """
+    half_sinc = np.sinc(w / (2 * np.pi))
+    return np.sinc(w / np.pi), np.sin(w / 2) * half_sinc
 
 
 def compose(g1, g2):
