@@ -96,7 +96,8 @@ class WarpedGait(AbstractGait):
         return a, ad * (1 + self.eps * np.cos(w * t))[..., None]
 
     def reversed(self):
-        raise NotImplementedError
+        # phi is odd, so alpha(phi(-t)) = base.reversed()(phi(t))
+        return WarpedGait(self.base.reversed(), self.eps)
 
 
 @dataclass(frozen=True)
