@@ -235,6 +235,7 @@ def local_optimize(
     *,
     model: str = "exact",
     joint_limit=None,
+    max_length=None,
     n_harmonics: int = 4,
     n_samples: int = 256,
     max_iterations: int = 200,
@@ -253,6 +254,9 @@ def local_optimize(
     joint_limit : float, optional
         :math:`|\alpha_k(t)| \le` ``joint_limit`` at the samples; the fitted start is scaled
         into the limit if it violates it.
+    max_length : float, optional
+        Finsler-length budget :math:`\oint F\,dt \le` ``max_length`` (a nonlinear constraint,
+        as :func:`analysis.optimal.optimize_gait` uses for the displacement objective).
     n_harmonics, n_samples, max_iterations : int
     tolerance : float
         SLSQP's ``ftol``.
@@ -294,6 +298,19 @@ def local_optimize(
                     "jac": lambda x, s=sign: -s * rows,
                 }
             )
+    if max_length is not None:
+        budget = as_positive_scalar(max_length, "max_length")
+
+        def slack(x):
+            alpha, alpha_dot = sampler.states(x, pos, vel)
+            return budget - float(np.sum(np.sqrt(system.power(alpha, alpha_dot))) * dt)
+
+        if slack(x0) < 0:  # shrink the start about its mean shape into the budget
+            harmonics = np.arange(x0.size) % (2 * n_harmonics + 1) != 0
+            start_length = budget - slack(x0)
+            x0 = np.where(harmonics, x0 * (0.999 * budget / start_length), x0)
+            start = sampler.unpack(x0)
+        constraints.append({"type": "ineq", "fun": slack})
     count = [0]
 
     def negative(x):
