@@ -34,6 +34,24 @@ def dop853(system, gait, breaks, rtol, atol):
     return y, nfev
 
 
+def count_states(system, gait):
+    """States evaluated by net_displacement and in how many batched calls (instance wrappers)."""
+    counts = {"states": 0, "calls": 0}
+
+    def wrap(method):
+        def counted(alpha, *args, **kwargs):
+            counts["states"] += int(np.prod(np.shape(alpha)[:-1]))
+            counts["calls"] += 1
+            return method(alpha, *args, **kwargs)
+
+        return counted
+
+    system.solve = wrap(system.solve)  # exact solutions (samples, quadrature nodes)
+    system.dissipation = wrap(system.dissipation)  # cone rates (switch location)
+    net_displacement(system, gait, rtol=1e-10)
+    return counts
+
+
 def best_time(fn, repeat):
     times, out = [], None
     for _ in range(repeat):
@@ -57,13 +75,19 @@ def main():
     t_sp, (sp, nfev) = best_time(
         lambda: dop853(system, gait, np.array([0.0, gait.period]), 1e-10, 1e-12), 3
     )
+    counts = count_states(scaled_two_link(), gait)
     rows = [
-        ("analysis.net_displacement (rtol 1e-10)", t_ours, ours, "-"),
+        (
+            "analysis.net_displacement (rtol 1e-10)",
+            t_ours,
+            ours,
+            f"{counts['states']} in {counts['calls']} calls",
+        ),
         ("scipy solve_ivp DOP853 rtol 1e-10 atol 1e-12", t_sp, sp, str(nfev)),
     ]
-    print(f"{'method':48s} {'time [ms]':>10s} {'rel. error':>11s} {'RHS evals':>10s}")
+    print(f"{'method':48s} {'time [ms]':>10s} {'rel. error':>11s} {'states evaluated':>18s}")
     for name, t, g, n in rows:
-        print(f"{name:48s} {t * 1e3:10.2f} {np.linalg.norm(g - ref) / scale:11.2e} {n:>10s}")
+        print(f"{name:48s} {t * 1e3:10.2f} {np.linalg.norm(g - ref) / scale:11.2e} {n:>18s}")
     print(f"speed-up: {t_sp / t_ours:.1f}x")
 
 
