@@ -119,14 +119,14 @@ def test_bad_input():
 def test_length_budget_is_respected():
     """Displacement under a Finsler-length budget (the relaxation's displacement problem)."""
     res = local_optimize(
-        PURCELL, CIRCLE, "displacement", model="first_order", joint_limit=2.0, max_length=1.0
+        PURCELL, CIRCLE, "displacement", model="first_order", joint_limit=2.0, max_length=0.3
     )
     length = gait_objective(PURCELL, res.gait, "displacement", "first_order") / gait_objective(
         PURCELL, res.gait, "efficiency", "first_order"
     )
-    assert length <= 1.0 + 1e-6
+    assert length <= 0.3 + 1e-6
     start_length = gait_objective(PURCELL, res.initial_gait, "displacement", "first_order") / (
         gait_objective(PURCELL, res.initial_gait, "efficiency", "first_order")
     )
-    assert start_length <= 1.0  # the start (length > 1) was shrunk into the budget
+    assert start_length <= 0.3  # the start (length 0.41) was shrunk into the budget
     assert res.value > res.initial_value
