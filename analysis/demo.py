@@ -1,23 +1,36 @@
-"""``make demo``: a short tour of the seed swimmer (replaced by the paper reproduction)."""
+"""``make demo``: reproduce the seed paper end to end.
 
-import numpy as np
+Runs ``papers/scales_and_locomotion/run.py``: its figures (``papers/scales_and_locomotion/out``),
+its checked claims (``papers/scales_and_locomotion/CLAIMS.md``) and a rerun recording of the
+two example gaits, ``out/scales_and_locomotion.rrd`` (open it with
+``rerun out/scales_and_locomotion.rrd``).
+"""
 
-from systems import scaled_two_link
+import importlib.util
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def load_paper(name):
+    """Load ``papers/<name>/run.py`` as a module (the papers are scripts, not a package)."""
+    path = ROOT / "papers" / name / "run.py"
+    spec = importlib.util.spec_from_file_location(f"papers.{name}.run", path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # dataclasses look their module up while executing
+    spec.loader.exec_module(module)
+    return module
 
 
 def main():
-    """Print the seed swimmer's A+/A- table and drag patterns."""
-    system = scaled_two_link()
-    alpha = np.linspace(-1.5, 1.5, 7)[:, None]
-    plus = system.body_velocity(alpha, np.ones_like(alpha))
-    minus = -system.body_velocity(alpha, -np.ones_like(alpha))
-    print("alpha    A+_x      A+_y      A+_th     A-_x      A-_y      A-_th    pattern(+) pattern(-)")
-    for a, p, m in zip(alpha[:, 0], plus, minus, strict=True):
-        sp = system.drag_pattern([a], [1.0])
-        sm = system.drag_pattern([a], [-1.0])
-        fmt = lambda s: "".join("R" if b else "S" for b in s)  # noqa: E731
-        print(f"{a:+.2f} " + " ".join(f"{v:+.5f}" for v in (*p, *m)) + f"   {fmt(sp)}         {fmt(sm)}")
+    """Run the paper reproductions; returns a process exit code."""
+    out = ROOT / "out"
+    out.mkdir(exist_ok=True)
+    return load_paper("scales_and_locomotion").main(
+        ["--recording", str(out / "scales_and_locomotion.rrd")]
+    )
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -26,7 +26,7 @@ from __future__ import annotations
 import functools
 import os
 import re
-import tempfile
+import uuid
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -316,13 +316,7 @@ def record_runs(
         raise ValueError("the empty run name is only allowed for a single run")
     periods = _check_periods(periods)
     prepared = {k: _repeat(_check_trajectory(tr, system), periods) for k, tr in runs.items()}
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.stem}-", suffix=".part", dir=target.parent)
-        os.close(fd)
-    except OSError as exc:
-        raise RecordingError(
-            f"cannot write the recording {str(target)!r}: {exc.strerror or exc}"
-        ) from None
+    tmp = target.with_name(f".{target.name}.{uuid.uuid4().hex}.part")
     try:
         rec = rr.RecordingStream(application_id, recording_id=recording_id)
         rec.save(tmp, default_blueprint=_blueprint(list(prepared), system.shape_dim == 1))
