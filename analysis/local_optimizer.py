@@ -305,10 +305,9 @@ def local_optimize(
             alpha, alpha_dot = sampler.states(x, pos, vel)
             return budget - float(np.sum(np.sqrt(system.power(alpha, alpha_dot))) * dt)
 
-        if slack(x0) < 0:  # shrink the start about its mean shape into the budget
-            harmonics = np.arange(x0.size) % (2 * n_harmonics + 1) != 0
-            start_length = budget - slack(x0)
-            x0 = np.where(harmonics, x0 * (0.999 * budget / start_length), x0)
+        harmonics = np.arange(x0.size) % (2 * n_harmonics + 1) != 0
+        while slack(x0) < 0:  # shrink the start about its mean shape into the budget
+            x0 = np.where(harmonics, x0 * (0.999 * budget / (budget - slack(x0))), x0)
             start = sampler.unpack(x0)
         constraints.append({"type": "ineq", "fun": slack})
     count = [0]
