@@ -94,7 +94,7 @@ def _opposite(n_directions):
 
 
 def sample_relaxation_data(
-    system, grid: ShapeGrid, n_directions: int = 16, arc_samples: int = 3
+    system, grid: ShapeGrid, n_directions: int = 16, arc_samples: int = 4
 ) -> RelaxationData:
     r"""Sample :math:`A_x` and :math:`F` of ``system`` on ``grid`` at ``n_directions`` directions.
 

@@ -1,0 +1,104 @@
+"""optimize_gait: contract, bad input, and the 2-D pipeline end to end on coarse grids."""
+
+import numpy as np
+import pytest
+
+from analysis.gaits import AbstractGait, FourierGait
+from analysis.integrate import net_displacement
+from analysis.optimal import OptimalGait, exact_objective, optimize_gait
+from systems import LinkChain, purcell, scaled_three_link, scaled_two_link
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"objective": "speed"}, "objective must be one of"),
+        ({"objective": "efficiency", "joint_limit": -1.0}, "joint_limit"),
+        ({"objective": "efficiency", "joint_limit": 4.0}, "joint_limit must be in"),
+        ({"objective": "efficiency", "grid": 4}, "grid too coarse"),
+        ({"objective": "efficiency", "min_area": 100.0}, "infeasible"),
+        ({"objective": "efficiency", "min_area": 1e-4}, "grid too coarse for min_area"),
+        ({"objective": "efficiency", "min_amplitude": 0.3}, "min_amplitude applies to 1-D"),
+        ({"objective": "displacement"}, "unbounded"),
+        ({"objective": "efficiency", "max_length": 1.0}, "max_length is a budget"),
+        ({"objective": "efficiency", "grid": 10.5}, "integer"),
+    ],
+)
+def test_bad_input_2d(kwargs, match):
+    with pytest.raises((ValueError, TypeError), match=match):
+        optimize_gait(scaled_three_link(), **kwargs)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"objective": "efficiency", "min_amplitude": 4.0}, "infeasible"),
+        ({"objective": "efficiency", "min_amplitude": 0.001, "grid": 64}, "grid too coarse"),
+        ({"objective": "efficiency", "min_amplitude": -0.1}, "min_amplitude"),
+        ({"objective": "efficiency", "min_area": 0.5}, "apply to 2-D"),
+        ({"objective": "displacement", "grid": 8}, "grid too coarse"),
+    ],
+)
+def test_bad_input_1d(kwargs, match):
+    with pytest.raises((ValueError, TypeError), match=match):
+        optimize_gait(scaled_two_link(), **kwargs)
+
+
+def test_bad_system():
+    with pytest.raises(TypeError, match="AbstractDissipativeLocomotor"):
+        optimize_gait("purcell", "efficiency")
+    with pytest.raises(ValueError, match="1-D and 2-D"):
+        optimize_gait(LinkChain([0.25] * 4), "efficiency")
+
+
+def test_purcell_pipeline_both_orientations():
+    """Reversible Purcell swimmer: the extracted loop is a genuine loop whose exact efficiency is
+    near its first-order value; the bound is >= that first-order value up to the grid error;
+    the refinement does not lose."""
+    r = optimize_gait(purcell(), "efficiency", joint_limit=2.0, grid=20, refine_iterations=3)
+    assert isinstance(r, OptimalGait) and isinstance(r.gait, AbstractGait)
+    assert set(r.orientation_bounds) == {"ccw", "cw"}
+    assert r.orientation in ("ccw", "cw") and not r.degenerate
+    assert r.bound == max(r.orientation_bounds.values())
+    assert r.first_order_value <= r.bound * 1.01
+    assert r.gap == pytest.approx((r.bound - r.first_order_value) / r.bound)
+    assert r.value == pytest.approx(r.first_order_value, rel=0.1)
+    x = net_displacement(purcell(), r.gait)[0]
+    assert x > 0
+    assert r.refinement is not None and r.refined_value >= r.refinement.start_value
+    assert np.max(np.abs(r.refined_gait(np.linspace(0, 2 * np.pi, 256)))) <= 2.0 + 1e-6
+    assert len(r.history) >= 2 and all(h.orientation in ("ccw", "cw") for h in r.history)
+
+
+def test_scaled_three_link_efficiency_is_a_stroke():
+    """With scales the relaxation's optimum is a retraced stroke (degenerate, like 1-D)."""
+    r = optimize_gait(scaled_three_link(), "efficiency", joint_limit=2.0, grid=16, refine=False)
+    assert r.degenerate and r.orientation == "stroke"
+    assert isinstance(r.gait, FourierGait)
+    assert r.first_order_value <= r.bound
+    assert r.value == pytest.approx(r.first_order_value, rel=0.02)  # small stroke: first order
+
+
+def test_scaled_three_link_displacement_with_length_budget():
+    r = optimize_gait(
+        scaled_three_link(),
+        "displacement",
+        joint_limit=2.0,
+        grid=16,
+        max_length=1.0,
+        refine=False,
+    )
+    assert r.first_order_value <= r.bound * 1.01
+    from analysis.optimal import first_order_integrals
+
+    assert first_order_integrals(scaled_three_link(), r.gait)[1] <= 1.0 + 1e-9
+
+
+def test_exact_objective_matches_gait_cost():
+    """Efficiency from one solve_gait equals analysis.cost.gait_cost's (independent module)."""
+    from analysis.cost import gait_cost
+
+    g = FourierGait([0.1, -0.2], [[0.6, 0.1]], [[0.0, 0.7]])
+    assert exact_objective(scaled_three_link(), g, "efficiency") == pytest.approx(
+        gait_cost(scaled_three_link(), g).efficiency, rel=1e-8
+    )
