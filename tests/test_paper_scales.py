@@ -82,7 +82,7 @@ def test_every_claim_is_filled_and_the_disagreements_are_named(claims):
 
 def test_claims_markdown(tmp_path, claims, rows):
     path = tmp_path / "CLAIMS.md"
-    run.write_claims(path, claims, rows, seconds=1.0)
+    run.write_claims(path, claims, rows)
     text = path.read_text(encoding="utf-8")
     claim_rows = [ln for ln in text.splitlines() if ln.startswith("| ") and ln[2].isdigit()]
     assert len(claim_rows) == len(claims)

@@ -458,14 +458,14 @@ def check_claims(scaled, viscous, rows):
     return claims
 
 
-def write_claims(path, claims, rows, seconds):
+def write_claims(path, claims, rows):
     """Write ``CLAIMS.md``."""
     out = [
         "# Claims of the seed paper, checked",
         "",
         "Konyn & Hatton, *Scales and Locomotion: Non-Reversible Longitudinal Drag*. Generated "
         "by `papers/scales_and_locomotion/run.py` (do not edit by hand); every number below was "
-        f"computed by that run ({seconds:.1f} s). Exact displacements: "
+        "computed by that run. Exact displacements: "
         f"`analysis.net_displacement` (rtol {RTOL:g}); predictions: "
         "`analysis.prediction.compare_prediction` (the paper's exp(∫A± dα)). System: "
         "`systems.scaled_two_link()` (and `viscous_two_link()` for Sec. 2), body frame "
@@ -630,7 +630,7 @@ def main(argv=None):
     rows = displacement_table(scaled)
     claims = check_claims(scaled, viscous, rows)
     figures = make_figures(args.out, scaled, viscous)
-    write_claims(args.claims, claims, rows, time.perf_counter() - start)
+    write_claims(args.claims, claims, rows)
     print(f"wrote {len(figures)} figures to {args.out} and {args.claims} ({len(claims)} claims)")
     status = 0
     if args.recording is not None:
