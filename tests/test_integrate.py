@@ -281,6 +281,18 @@ def test_waypoint_gait_matches_dop853():
     assert np.allclose(net_displacement(system, gait), ref, atol=1e-11)
 
 
+@pytest.mark.slow
+def test_two_dimensional_waypoint_gait_matches_dop853():
+    # Square loop on the three-link swimmer: the velocity jumps at t = k*pi/2 (restart points of
+    # the reference); the drag-pattern switches inside the legs are left to DOP853's step control.
+    system = scaled_three_link()
+    gait = WaypointGait([[0, 0], [1, 0], [1, 1], [0, 1], [0, 0]])
+    ref = reference_on_pieces(system, gait, np.arange(5) * np.pi / 2, rtol=1e-10)
+    sol = solve_gait(system, gait)
+    assert np.allclose(sol.displacement, ref, atol=1e-10)
+    assert sol.switch_times.size == 7  # 3 velocity jumps + 4 located pattern switches
+
+
 def test_trajectory_consistent_with_net_displacement():
     system, gait = scaled_three_link(), SineGait([0.8, 0.8], phase=[0.0, np.pi / 2])
     tr = trajectory(system, gait, n_samples=50)
