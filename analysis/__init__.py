@@ -8,6 +8,7 @@ from .local_optimizer import LocalOptimum, fit_fourier, gait_objective, local_op
 from .motility import connection_fan, even_part, motility, motility_difference, odd_part
 from .optimal import OptimalGait, optimize_gait
 from .prediction import Prediction, compare_prediction, motility_integral, predicted_displacement
+from .recording import RecordingError, record_runs, record_trajectory
 from .serpenoid import SerpenoidGait
 
 __all__: list[str] = [
@@ -20,6 +21,7 @@ __all__: list[str] = [
     "LocalOptimum",
     "OptimalGait",
     "Prediction",
+    "RecordingError",
     "SerpenoidGait",
     "SineGait",
     "Trajectory",
@@ -41,6 +43,8 @@ __all__: list[str] = [
     "odd_part",
     "optimize_gait",
     "predicted_displacement",
+    "record_runs",
+    "record_trajectory",
     "solve_gait",
     "trajectory",
 ]
