@@ -28,7 +28,6 @@ import os
 import re
 import uuid
 from collections.abc import Mapping
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -95,22 +94,12 @@ def _check_periods(periods):
     return int(periods)
 
 
-@dataclass(frozen=True)
-class _Run:
-    """A trajectory repeated over whole periods (the shape repeats, poses compose)."""
+def _repeat(trajectory, periods):
+    """``periods`` consecutive periods as one Trajectory, and the net displacement of one.
 
-    t: np.ndarray
-    g: np.ndarray
-    alpha: np.ndarray
-    alpha_dot: np.ndarray
-    body_velocity: np.ndarray
-    pattern: np.ndarray
-    power: np.ndarray
-    net: np.ndarray  # net displacement of one period
-
-
-def _repeat(trajectory, periods) -> _Run:
-    """Samples of ``periods`` consecutive periods; each period's end sample opens the next."""
+    The shape repeats; poses compose with the net displacement; each period's end sample
+    opens the next.
+    """
     tr = trajectory
     net = se2.compose(se2.inverse(tr.g[0]), tr.g[-1])
     starts = [tr.g[0]]
@@ -123,7 +112,7 @@ def _repeat(trajectory, periods) -> _Run:
     def tile(a):
         return np.concatenate([a[k] for k in keep])
 
-    return _Run(
+    run = Trajectory(
         t=np.concatenate([tr.t[k] + i * span for i, k in enumerate(keep)]),
         g=np.concatenate([se2.compose(g0, local[k]) for g0, k in zip(starts, keep, strict=True)]),
         alpha=tile(tr.alpha),
@@ -131,8 +120,9 @@ def _repeat(trajectory, periods) -> _Run:
         body_velocity=tile(tr.body_velocity),
         pattern=tile(tr.pattern),
         power=tile(tr.power),
-        net=net,
+        switch_times=np.concatenate([tr.switch_times + i * span for i in range(periods)]),
     )
+    return run, net
 
 
 def _entity(prefix, path):
@@ -196,7 +186,7 @@ def _log_motility(rec, e, system, run, n_curve):
         )
 
 
-def _log_run(rec, prefix, system, run, n_curve):
+def _log_run(rec, prefix, system, run, net, n_curve):
     e = functools.partial(_entity, prefix)
     n, n_links = run.t.size, system.n_links
     scaled = run.pattern.shape[-1] == n_links
@@ -234,13 +224,12 @@ def _log_run(rec, prefix, system, run, n_curve):
         _log_motility(rec, e, system, run, n_curve)
     rec.log(
         e("summary"),
-        rr.TextDocument(_summary(system, run), media_type="text/markdown"),
+        rr.TextDocument(_summary(system, run, net), media_type="text/markdown"),
         static=True,
     )
 
 
-def _summary(system, run):
-    net = run.net
+def _summary(system, run, net):
     lines = [
         "# Gait run",
         f"- system: `{system!r}`",
@@ -321,8 +310,8 @@ def record_runs(
         rec = rr.RecordingStream(application_id, recording_id=recording_id)
         rec.save(tmp, default_blueprint=_blueprint(list(prepared), system.shape_dim == 1))
         rec.send_recording_name(name)
-        for prefix, run in prepared.items():
-            _log_run(rec, prefix, system, run, n_curve)
+        for prefix, (run, net) in prepared.items():
+            _log_run(rec, prefix, system, run, net, n_curve)
         rec.flush()
         rec.disconnect()
         os.replace(tmp, target)
