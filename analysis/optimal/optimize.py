@@ -199,7 +199,13 @@ def _optimize_2d(
             bound = sol.value
             history.append(
                 DinkelbachStep(
-                    orientation, 0.0, sol.value, sol.displacement, sol.length, sol.solve_time
+                    orientation,
+                    0.0,
+                    sol.value,
+                    sol.displacement,
+                    sol.length,
+                    sol.solve_time,
+                    sol.u,
                 )
             )
         bounds[orientation], solutions[orientation] = bound, sol
@@ -243,4 +249,5 @@ def _optimize_2d(
         u=solutions[best_orientation].u,
         refinement=refinement,
         limit_value=limit_value,
+        data=data,
     )

@@ -88,6 +88,22 @@ class RelaxationData:
         opp = _opposite(self.directions.shape[0])
         return (self.a + self.a[:, opp]) / (self.F + self.F[:, opp])
 
+    def height(self):
+        r"""Curl of the linear part of :math:`A_x` at the corners, ``shape=[n-1, n-1]``.
+
+        The linear part :math:`w\cdot\tau` is the least-squares fit to the odd part of the
+        samples, :math:`w = \tfrac{2}{J}\sum_k a^{odd}_k \tau_k`; its curl
+        :math:`\partial_1 w_2 - \partial_2 w_1` (central differences) is the first-order
+        displacement per enclosed area of a counter-clockwise loop (the height function).
+        """
+        opp = _opposite(self.directions.shape[0])
+        odd = 0.5 * (self.a - self.a[:, opp])
+        w = (2.0 / self.directions.shape[0]) * odd @ self.directions
+        n1 = self.corners.shape[0]
+        w = w.reshape(n1, n1, 2)
+        h = self.grid.spacing
+        return np.gradient(w[..., 1], h, axis=0) - np.gradient(w[..., 0], h, axis=1)
+
 
 def _opposite(n_directions):
     return (np.arange(n_directions) + n_directions // 2) % n_directions
@@ -276,6 +292,8 @@ class DinkelbachStep:
     displacement, length : float
         :math:`X_1` and :math:`\ell` of the maximiser.
     solve_time : float
+    u : ndarray, shape=[n, n]
+        The maximiser's relaxed indicator.
     """
 
     orientation: str
@@ -284,6 +302,7 @@ class DinkelbachStep:
     displacement: float
     length: float
     solve_time: float
+    u: np.ndarray
 
 
 def maximise_ratio(
@@ -311,7 +330,13 @@ def maximise_ratio(
         sol = relax.solve(lam, min_area)
         history.append(
             DinkelbachStep(
-                relax.orientation, lam, sol.value, sol.displacement, sol.length, sol.solve_time
+                relax.orientation,
+                lam,
+                sol.value,
+                sol.displacement,
+                sol.length,
+                sol.solve_time,
+                sol.u,
             )
         )
         if not np.isfinite(sol.value):

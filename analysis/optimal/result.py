@@ -11,6 +11,7 @@ from analysis.gaits import AbstractGait
 from .interval import IntervalOptimum
 from .problem import ShapeGrid
 from .refine import Refinement
+from .relaxation import RelaxationData
 
 __all__ = ["OptimalGait", "relative_gap"]
 
@@ -61,6 +62,8 @@ class OptimalGait:
     limit_value : float
         Supremum approached by degenerate gaits (the best stroke's first-order efficiency);
         NaN when not applicable.
+    data : RelaxationData or None
+        The sampled integrands the relaxation used (2-D).
     """
 
     gait: AbstractGait
@@ -78,6 +81,7 @@ class OptimalGait:
     refinement: Refinement | None = None
     interval: IntervalOptimum | None = None
     limit_value: float = float("nan")
+    data: RelaxationData | None = None
 
     @property
     def refined_gait(self):
