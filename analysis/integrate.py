@@ -11,8 +11,9 @@ switches (for ``m = 1`` also where :math:`\dot\alpha = 0`) and where the gait's 
    computed on that cone (smooth in ``t``; Illinois regula falsi, to rounding in ``t``);
 2. integrates each switch-free segment with the sixth-order Magnus method on three
    Gauss–Legendre nodes per step, :math:`g_{n+1} = g_n \exp\Omega_n`, using
-   :func:`finsler.se2.exp`; step sizes are halved until two successive results agree to the
-   requested tolerance;
+   :func:`finsler.se2.exp`; step sizes are halved until the error estimate meets the tolerance
+   (the difference of two successive results, divided by :math:`2^6 - 1` only once the
+   halvings show sixth-order convergence);
 3. verifies that the drag pattern at every quadrature node is the pattern of its segment (a missed
    switch is added and the run repeated).
 
@@ -330,6 +331,17 @@ def _evaluate(system, sw, gait, t0, h):
     return times, xi.reshape(s, 3, 3), power.reshape(s, 3), values
 
 
+def _error_estimate(diff, previous_diff):
+    """Error of the finer of two runs whose results differ by ``diff``.
+
+    Richardson's ``diff / (2**order - 1)`` only once the previous halving shrank the difference
+    by at least ``2**(order - 1)`` (asymptotic regime observed); ``diff`` itself before that.
+    """
+    if previous_diff is not None and diff * 2 ** (_ORDER - 1) <= previous_diff:
+        return diff / (2**_ORDER - 1)
+    return diff
+
+
 def _misplaced(segs, seg, values, scale):
     """Node times whose pattern contradicts their segment's (a missed switch), flat indices."""
     if values.shape[1] == 0:
@@ -377,7 +389,7 @@ def solve_gait(system, gait, rtol=1e-10, n_grid=64, extra_edges=None) -> GaitSol
         edges = np.unique(np.concatenate([segs.edges, extra]))
         seg_of_edge = np.clip(np.searchsorted(segs.edges, edges[:-1], side="right") - 1, 0, None)
         n_total = 32
-        previous = None
+        previous = previous_diff = None
         while True:
             t0, h, seg = _steps(edges, n_total, period)
             times, xi, power, values = _evaluate(system, sw, gait, t0, h)
@@ -389,9 +401,11 @@ def solve_gait(system, gait, rtol=1e-10, n_grid=64, extra_edges=None) -> GaitSol
             weights = h[:, None] * _WEIGHTS
             scale = float(np.sum(weights * np.linalg.norm(xi, axis=-1)))
             if previous is not None:
-                err = float(np.max(np.abs(g - previous))) / (2**_ORDER - 1)
+                diff = float(np.max(np.abs(g - previous)))
+                err = _error_estimate(diff, previous_diff)
                 if err <= rtol * scale or scale == 0.0:
                     return GaitSolution(g, err, scale, segs.edges, t0, h, times, weights, xi, power)
+                previous_diff = diff
             if t0.size > _MAX_STEPS:
                 raise RuntimeError(
                     f"net displacement did not converge to rtol={rtol} within {_MAX_STEPS} steps"

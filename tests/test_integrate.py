@@ -4,7 +4,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
@@ -167,6 +167,20 @@ def test_converges_to_refined_run():
         assert err <= 10 * sol.error_estimate + 1e-15  # the estimate is honest
 
 
+@FEW
+@given(
+    c=st.lists(st.floats(-0.6, 0.6), min_size=4, max_size=4),
+    rtol=st.sampled_from([1e-6, 1e-8, 1e-10]),
+)
+def test_tolerance_is_met_for_fourier_gaits(c, rtol):
+    # The error control must hold before the asymptotic regime too (two-harmonic gaits).
+    gait = FourierGait([0.1], [[c[0]], [c[1]]], [[c[2] + 0.7], [c[3]]])
+    system = scaled_two_link()
+    sol = solve_gait(system, gait, rtol=rtol)
+    fine = solve_gait(system, gait, rtol=1e-13)
+    assert np.max(np.abs(sol.displacement - fine.displacement)) <= rtol * sol.scale
+
+
 def test_non_dissipative_locomotor_closed_form_area():
     # x(T) = c * oint a1 da2 = c * pi * a * b for the ellipse (a cos t, b sin t) (Stokes).
     system = AreaLocomotor()
@@ -260,7 +274,7 @@ one_d_gaits = st.one_of(
 def test_scallop_theorem_every_one_d_gait(gait):
     # Purcell: a reversible swimmer with one joint cannot move, whatever the gait.
     sol = solve_gait(viscous_two_link(), gait)
-    assert sol.scale > 0
+    assume(sol.scale > 0)  # a constant gait (all coefficients 0) does not move at all
     assert np.max(np.abs(sol.displacement)) <= 1e-10 * sol.scale
 
 
@@ -277,7 +291,7 @@ def test_waypoint_gait_matches_dop853():
     gait = WaypointGait([0.9, -0.6, 0.9])
     rate = 1.5 / np.pi
     breaks = np.array([0.0, 0.9 / rate, np.pi, np.pi + 0.6 / rate, 2 * np.pi])
-    ref = reference_on_pieces(system, gait, breaks)
+    ref = reference_on_pieces(system, gait, breaks, rtol=1e-12)
     assert np.allclose(net_displacement(system, gait), ref, atol=1e-11)
 
 
