@@ -55,6 +55,7 @@ TABLE_GAITS = (
     ("off-centre", 0.5, 0.25),
 )
 RTOL = 1e-10
+ROUNDOFF = 1e-12  # printed as zero: keeps CLAIMS.md stable across integrator changes
 
 
 @dataclass(frozen=True)
@@ -79,8 +80,14 @@ class Row:
     relative_error: float
 
 
+def _e(x, spec=".1e"):
+    """A number in ``spec``; round-off (below 1e-12 in magnitude) as ``0 (< 1e-12)``."""
+    return "0 (< 1e-12)" if abs(x) < ROUNDOFF else format(x, spec)
+
+
 def _fmt(v):
-    return "(" + ", ".join(f"{x + 0.0:+.3e}" for x in v) + ")"
+    """A vector, components below 1e-12 in magnitude (round-off) as 0."""
+    return "(" + ", ".join("0" if abs(x) < ROUNDOFF else f"{x:+.3e}" for x in v) + ")"
 
 
 def _nonzero(alpha):
@@ -147,8 +154,8 @@ def check_claims(scaled, viscous, rows):
         "Abstract",
         "a difference between lateral and longitudinal drag provides sufficient conditions for "
         "locomotion to be possible",
-        f"true for Purcell's three-link swimmer (net x {fwd[0]:+.3e} per cycle above); not for "
-        f"the two-link swimmer (largest net displacement of its offset gait {v_moves:.1e}), as "
+        f"true for Purcell's three-link swimmer (net x {_e(fwd[0], '+.3e')} per cycle above); not for "
+        f"the two-link swimmer (largest net displacement of its offset gait {_e(v_moves)}), as "
         "the paper's Sec. 2 itself says",
         "holds for three or more links only",
     )
@@ -175,7 +182,7 @@ def check_claims(scaled, viscous, rows):
     add(
         "Sec. 2.2, Fig. 2",
         "the x and θ components of the motility … are both zero for all α",
-        f"max |A_x| = {np.abs(vp[:, 0]).max():.1e}, max |A_θ| = {np.abs(vp[:, 2]).max():.1e} "
+        f"max |A_x| = {_e(np.abs(vp[:, 0]).max())}, max |A_θ| = {_e(np.abs(vp[:, 2]).max())} "
         f"on α ∈ [−3, 3] (com-mean frame; in the tail-link frame max |A_θ| = {tail_theta:.3f}: "
         "the statement depends on the body frame)",
         "holds (symmetric body frame)",
@@ -183,15 +190,15 @@ def check_claims(scaled, viscous, rows):
     add(
         "Fig. 2(b)",
         "the motility [A_y] is always negative",
-        f"max A_y over α ≠ 0 in [−3, 3] = {vp[nz, 1].max():+.2e}; A_y(0) = {vp[~nz, 1][0]:+.1e}",
+        f"max A_y over α ≠ 0 in [−3, 3] = {_e(vp[nz, 1].max(), '+.2e')}; A_y(0) = {_e(vp[~nz, 1][0], '+.1e')}",
         "holds (zero at the straight shape)",
     )
     pos = ALPHA > 0
     k = np.argmax(np.abs(vp[pos, 1]))
     peak_alpha, peak = ALPHA[pos][k], np.abs(vp[pos, 1][k])
     at_90 = np.abs(_motility(viscous, np.array([np.pi / 2]))[0][0, 1])
-    centred_frame = np.abs(_motility(viscous_two_link("centered"))[0][pos, 1])
-    centred_peak = ALPHA[pos][np.argmax(centred_frame)]
+    centred_frame = np.abs(_motility(viscous_two_link("centered"))[0][:, 1])
+    centred_peak = abs(ALPHA[np.argmax(centred_frame)])
     add(
         "Fig. 2(b)",
         "the motility's magnitude peaks when the links are approximately perpendicular",
@@ -222,7 +229,7 @@ def check_claims(scaled, viscous, rows):
         "systems with fewer links can not achieve net motion (Scallop Theorem) … no net "
         "displacement over a cycle is possible",
         f"largest |Δg| component over {len(scallop)} gaits (sine centred/offset, Fourier, "
-        f"waypoint) of the two-link swimmer without scales: {worst:.1e}",
+        f"waypoint) of the two-link swimmer without scales: {_e(worst)}",
         "holds",
     )
 
@@ -238,7 +245,7 @@ def check_claims(scaled, viscous, rows):
         "not ever be consistent with the scaled swimmer",
         f"on a {A.shape[0]}×{A.shape[1]} grid of (α̇, α): both forward {both_fwd} states, both "
         f"backward {both_back}; the two longitudinal link velocities are exact opposites "
-        f"(max |v₀ + v₁| = {np.abs(lon_v.sum(-1)).max():.1e})",
+        f"(max |v₀ + v₁| = {_e(np.abs(lon_v.sum(-1)).max())})",
         "holds",
     )
     labels = pattern_label(scaled.drag_pattern(A, AD))
@@ -293,7 +300,7 @@ def check_claims(scaled, viscous, rows):
         "Fig. 3(a), Conclusion",
         "every quadrant in the scaled system has positive longitudinal motion; … moving "
         "forward regardless of shape or shape change",
-        f"min over the grid of ξ_x/|α̇| = {np.min(xi[moving, 0] / np.abs(AD[moving, 0])):.2e} "
+        f"min over the grid of ξ_x/|α̇| = {_e(np.min(xi[moving, 0] / np.abs(AD[moving, 0])), '.2e')} "
         f"(α ∈ [−3, 3], α ≠ 0)",
         "holds",
     )
@@ -301,16 +308,16 @@ def check_claims(scaled, viscous, rows):
         "Fig. 3(b)",
         "the x and θ components of A⁻ and A⁺ are equal in magnitude but opposite in sign, but "
         "the y components are equal",
-        f"max |A⁺_x + A⁻_x| = {np.abs(plus[:, 0] + minus[:, 0]).max():.1e}, "
-        f"max |A⁺_θ + A⁻_θ| = {np.abs(plus[:, 2] + minus[:, 2]).max():.1e}, "
-        f"max |A⁺_y − A⁻_y| = {np.abs(plus[:, 1] - minus[:, 1]).max():.1e}",
+        f"max |A⁺_x + A⁻_x| = {_e(np.abs(plus[:, 0] + minus[:, 0]).max())}, "
+        f"max |A⁺_θ + A⁻_θ| = {_e(np.abs(plus[:, 2] + minus[:, 2]).max())}, "
+        f"max |A⁺_y − A⁻_y| = {_e(np.abs(plus[:, 1] - minus[:, 1]).max())}",
         "holds",
     )
     add(
         "Fig. 3(b)",
         "the x components are even while the θ components are odd",
-        f"max |A⁺_x(α) − A⁺_x(−α)| = {np.abs(plus[:, 0] - plus[::-1, 0]).max():.1e}, "
-        f"max |A⁺_θ(α) + A⁺_θ(−α)| = {np.abs(plus[:, 2] + plus[::-1, 2]).max():.1e}",
+        f"max |A⁺_x(α) − A⁺_x(−α)| = {_e(np.abs(plus[:, 0] - plus[::-1, 0]).max())}, "
+        f"max |A⁺_θ(α) + A⁺_θ(−α)| = {_e(np.abs(plus[:, 2] + plus[::-1, 2]).max())}",
         "holds",
     )
     rp, rm = _motility(scaled, RAMPS)
@@ -322,7 +329,7 @@ def check_claims(scaled, viscous, rows):
         "one direction, it will cause a motion that is then caused again in the same direction "
         "when traversing the V from the opposite direction",
         f"at the {RAMPS.size} ramp samples both x-arrows rise (min height per unit |Δα| "
-        f"{rise_x.min():+.2e}); both θ-arrows have the sign of α at all samples: "
+        f"{_e(rise_x.min(), '+.2e')}); both θ-arrows have the sign of α at all samples: "
         f"{bool(np.all(theta_v & (np.sign(rp[:, 2]) == np.sign(RAMPS))))}",
         "holds",
     )
@@ -332,10 +339,10 @@ def check_claims(scaled, viscous, rows):
         "Sec. 3.2",
         "A⁺_x is positive for all non-zero α … A⁻_x is negative for all non-zero α; a gait that "
         "always remains in the negative α region will have positive g̊_x",
-        f"min A⁺_x = {plus[nz, 0].min():+.2e}, max A⁻_x = {minus[nz, 0].max():+.2e} (α ≠ 0 in "
+        f"min A⁺_x = {_e(plus[nz, 0].min(), '+.2e')}, max A⁻_x = {_e(minus[nz, 0].max(), '+.2e')} (α ≠ 0 in "
         f"[−3, 3]); sine gait on α ∈ [−1.3, −0.3]: min g̊_x over the cycle "
-        f"{tr.body_velocity[:, 0].min():+.2e} (0 only at the turning points), net x "
-        f"{tr.g[-1, 0]:+.3e}",
+        f"{_e(tr.body_velocity[:, 0].min(), '+.2e')} (0 only at the turning points), net x "
+        f"{_e(tr.g[-1, 0], '+.3e')}",
         "holds",
     )
     sign_change = ALPHA[pos][np.flatnonzero(np.diff(np.sign(plus[pos, 1])))]
@@ -356,7 +363,7 @@ def check_claims(scaled, viscous, rows):
     add(
         "Sec. 4",
         "A±_y is not shown because it is zero for all α",
-        f"max |A±_y| = {np.abs(diff[:, 1]).max():.1e}",
+        f"max |A±_y| = {_e(np.abs(diff[:, 1]).max())}",
         "holds",
     )
     add(
@@ -378,7 +385,7 @@ def check_claims(scaled, viscous, rows):
         "under A±_x is positive, so we expect the swimmer to move forward in a straight line",
         "exact centred gaits: "
         + ", ".join(
-            f"amplitude {r.amplitude:g}: θ = {r.exact[2]:+.1e}, x = {r.exact[0]:+.4f}"
+            f"amplitude {r.amplitude:g}: θ = {_e(r.exact[2], '+.1e')}, x = {r.exact[0]:+.4f}"
             for r in centred_rows
         )
         + "; with θ = 0 repeated cycles do follow a straight line, at the small angle "
@@ -402,7 +409,7 @@ def check_claims(scaled, viscous, rows):
         "Sec. 4",
         "Δg ≃ exp(Δg′) with Δg′ = ∫ A± dα (an approximation)",
         f"θ is predicted exactly (rotations commute in SE(2)): largest θ error over the "
-        f"{len(rows)} gaits of the table {theta_err:.1e}",
+        f"{len(rows)} gaits of the table {_e(theta_err)}",
         "holds; exact for θ",
     )
     errs = sorted((r.relative_error, r.amplitude, r.offset) for r in rows)
@@ -431,7 +438,7 @@ def check_claims(scaled, viscous, rows):
         "become a simple range [α_min, α_max]",
         f"the exact displacement, too, depends only on the range (and the start point on the "
         f"loop: shape and direction), not on the pacing: sine and triangle wave on [0, 1], both "
-        f"from α = 0.5 upward, differ by at most {same.max():.1e}",
+        f"from α = 0.5 upward, differ by at most {_e(same.max())}",
         "holds",
     )
 
@@ -448,7 +455,7 @@ def check_claims(scaled, viscous, rows):
         "configuration space, where the distance from point A to B is not the same as the "
         "distance from point B to A",
         f"for the induced metric F = √P on this swimmer's shape space, max |F(α, +1) − "
-        f"F(α, −1)| = {np.abs(fwd_norm - back_norm).max():.1e}: the mirror symmetry of two "
+        f"F(α, −1)| = {_e(np.abs(fwd_norm - back_norm).max())}: the mirror symmetry of two "
         f"equal links makes it reversible; the offset gait and its reverse cost the same energy "
         f"({cost.energy:.6f} and {cost.reversed.energy:.6f}) but both move forward. The "
         "non-reversibility of this swimmer lies in its connection (A⁺ ≠ −A⁻ … the even part), "
@@ -465,7 +472,8 @@ def write_claims(path, claims, rows):
         "",
         "Konyn & Hatton, *Scales and Locomotion: Non-Reversible Longitudinal Drag*. Generated "
         "by `papers/scales_and_locomotion/run.py` (do not edit by hand); every number below was "
-        "computed by that run. Exact displacements: "
+        "computed by that run; magnitudes below 1e-12 (round-off) are printed as 0 or as "
+        "“0 (< 1e-12)”. Exact displacements: "
         f"`analysis.net_displacement` (rtol {RTOL:g}); predictions: "
         "`analysis.prediction.compare_prediction` (the paper's exp(∫A± dα)). System: "
         "`systems.scaled_two_link()` (and `viscous_two_link()` for Sec. 2), body frame "
