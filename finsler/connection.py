@@ -90,12 +90,15 @@ class PiecewiseConnection:
         m = self.system.shape_dim
         alpha = as_float_array(alpha, "alpha", trailing=m)
         asym = self._asymmetric()
-        pattern = np.asarray(pattern)
-        if pattern.dtype != bool or pattern.shape[-1:] != (asym.size,):
-            raise ValueError(
-                f"pattern must be a bool array of shape (..., {asym.size}), got "
-                f"{pattern.dtype} {pattern.shape}"
-            )
+        want = f"pattern must be a bool array of shape (..., {asym.size})"
+        try:
+            pattern = np.asarray(pattern)
+        except ValueError as exc:  # ragged nested sequences
+            raise TypeError(f"{want} ({exc})") from None
+        if pattern.dtype != bool:
+            raise TypeError(f"{want}, got dtype {pattern.dtype}")
+        if pattern.shape[-1:] != (asym.size,):
+            raise ValueError(f"{want}, got shape {pattern.shape}")
         batch = np.broadcast_shapes(alpha.shape[:-1], pattern.shape[:-1])
         alpha = np.broadcast_to(alpha, batch + (m,)).reshape(-1, m)
         diss = self.system.dissipation(alpha)

@@ -43,7 +43,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._linalg import SYM_INDEX, spd_solve, sym_inverse, sym_matvec, sym_outer, sym_solve
-from ._validation import check_choice
+from ._validation import as_float_array, check_choice
 
 __all__ = ["SOLVERS", "ChannelDissipation", "ChannelState", "DissipationMinimum"]
 
@@ -57,19 +57,26 @@ ENUMERATE_MAX = 4
 # fraction of the state's rate scale (rounding at a switching surface, where both
 # neighbouring patterns give the same velocity).
 _CONSISTENCY_TOL = 1e-11
+# Looser bound used only where the line search can no longer decrease D in floating point.
+_STALLED_TOL = 1e-8
 _NEWTON_MAX_ITER = 100
 
 
 def _check_coefficients(forward, backward, n_channels):
     out = []
     for name, c in (("forward", forward), ("backward", backward)):
-        c = np.asarray(c, dtype=float)
+        c = as_float_array(c, name)
         if c.shape != (n_channels,):
             raise ValueError(f"{name} must have shape ({n_channels},), got {c.shape}")
         if not np.all(np.isfinite(c)) or np.any(c <= 0):
             raise ValueError(f"{name} coefficients must be finite and > 0")
         out.append(c)
     return out
+
+
+def _dot(a, b):
+    """Column-wise dot product of batch-last vectors ``[3, N]``."""
+    return np.einsum("in,in->n", a, b)
 
 
 def _coefficients(forward, backward, rates):
@@ -310,39 +317,29 @@ class _Problem:
         if n_asym == 0:
             return -self.x_base
         y = [sym_matvec(self.p_base, tj) for tj in self.ta]  # P t_j
-        r0 = [
-            wj - np.einsum("in,in->n", tj, self.x_base)
-            for tj, wj in zip(self.ta, self.wa, strict=True)
-        ]
-        h = [[np.einsum("in,in->n", self.ta[j], y[i]) for j in range(i + 1)] for i in range(n_asym)]
-        sr0 = [side * r for side, r in zip(self.side, r0, strict=True)]
-        best_viol = np.maximum(-np.min(sr0, axis=0), 0.0)  # empty excess set
+        # Rates of the asymmetric channels at the base solution, and H = T_a P T_aᵀ.
+        r0 = [wj - _dot(tj, self.x_base) for tj, wj in zip(self.ta, self.wa, strict=True)]
+        h = [[None] * n_asym for _ in range(n_asym)]
+        for i in range(n_asym):
+            for j in range(i + 1):
+                h[i][j] = h[j][i] = _dot(self.ta[i], y[j])
+        best_viol = np.full(r0[0].shape, np.inf)
         best_g = [np.zeros_like(r) for r in r0]
-        for code in range(1, 2**n_asym):
+        for code in range(2**n_asym):
             excess = [j for j in range(n_asym) if (code >> j) & 1]
-            s = [[h[i][j] for j in excess[: p + 1]] for p, i in enumerate(excess)]
-            for p, i in enumerate(excess):
-                s[p][p] = s[p][p] + 1.0 / self.delta[i]
-            g = spd_solve(s, [r0[i] for i in excess])
-            viol = None
+            # Excess forces g_J: (diag(1/delta_J) + H_JJ) g_J = r0_J.
+            s = [
+                [h[i][j] + (1.0 / self.delta[i] if i == j else 0.0) for j in excess] for i in excess
+            ]
+            g = dict(zip(excess, spd_solve(s, [r0[i] for i in excess]), strict=True))
+            viol = 0.0
             for j in range(n_asym):
-                r = r0[j] - sum(
-                    h[max(i, j)][min(i, j)] * gi for i, gi in zip(excess, g, strict=True)
-                )
-                wrong = self.side[j] * r if j in excess else -self.side[j] * r
-                viol = wrong if viol is None else np.maximum(viol, wrong)
-            viol = np.maximum(viol, 0.0)
+                r = r0[j] - sum(h[j][i] * gi for i, gi in g.items())
+                viol = np.maximum(viol, self.side[j] * r if j in g else -self.side[j] * r)
             better = viol < best_viol
             best_viol = np.where(better, viol, best_viol)
-            g_full = dict(zip(excess, g, strict=True))
-            for j in range(n_asym):
-                best_g[j] = (
-                    np.where(better, g_full[j], best_g[j])
-                    if j in g_full
-                    else np.where(better, 0.0, best_g[j])
-                )
-        xi = self.x_base + sum(yj * gj for yj, gj in zip(y, best_g, strict=True))
-        return -xi
+            best_g = [np.where(better, g.get(j, 0.0), bj) for j, bj in enumerate(best_g)]
+        return -(self.x_base + sum(yj * gj for yj, gj in zip(y, best_g, strict=True)))
 
     # ------------------------------------------------------------------ newton
     def _asym_rates(self, xi, cols):
@@ -377,7 +374,11 @@ class _Problem:
         return quad + lin + 0.5 * np.sum(extra * r**2, axis=0)
 
     def _line_search(self, xi, xs, m, b, cols):
-        """Armijo backtracking from ``xi`` toward the pattern solution ``xs``."""
+        """Armijo backtracking from ``xi`` toward the pattern solution ``xs``.
+
+        Returns the new iterate and a mask of the states where no step of at least
+        :math:`2^{-40}` decreased ``D`` (stalled: ``xi`` is a minimiser to rounding).
+        """
         d = xs - xi
         slope = np.sum((sym_matvec(m, xi) + b) * d, axis=0)  # < 0: d is a descent direction
         d0 = self._value(xi, cols)
@@ -390,7 +391,8 @@ class _Problem:
             if not pending.any():
                 break
             step = np.where(pending, 0.5 * step, step)
-        return xi + step * d
+        stalled = pending | (step < 2.0**-40)
+        return np.where(pending, xi, xi + step * d), stalled
 
     def newton(self):
         n = self.t.shape[2]
@@ -410,8 +412,15 @@ class _Problem:
             keep = ~done
             if not keep.any():
                 return out
-            active, xi, xs = active[keep], xi[:, keep], xs[:, keep]
-            xi = self._line_search(xi, xs, m[:, keep], b[:, keep], active)
+            active, xi, xs, viol = active[keep], xi[:, keep], xs[:, keep], viol[keep]
+            xi, stalled = self._line_search(xi, xs, m[:, keep], b[:, keep], active)
+            # No representable descent is left (ill-conditioned states, e.g. a chain folded
+            # flat onto itself): accept the pattern solution when it is consistent to rounding.
+            accept = stalled & (viol <= _STALLED_TOL * scale[active])
+            out[:, active[accept]] = xs[:, accept]
+            active, xi = active[~accept], xi[:, ~accept]
+            if active.size == 0:
+                return out
         raise RuntimeError(
             f"semismooth Newton did not converge for {active.size} state(s) in "
             f"{_NEWTON_MAX_ITER} iterations; use solver='enumerate'"

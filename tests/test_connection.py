@@ -96,5 +96,7 @@ def test_fan_needs_a_two_dimensional_shape_space():
         THREE.connection.fan([0.3, 0.1], resolution=4)
     with pytest.raises(ValueError, match="alpha"):
         THREE.connection.fan([[0.3, 0.1]])
-    with pytest.raises(ValueError, match="pattern"):
+    with pytest.raises(TypeError, match="pattern must be a bool array"):
         THREE.connection.cone_map([0.3, 0.1], np.array([1, 0, 1]))
+    with pytest.raises(TypeError, match="pattern must be a bool array"):
+        THREE.connection.cone_map([0.3, 0.1], [[True], [False, True]])
