@@ -152,3 +152,14 @@ def test_bad_channel_state_and_solver():
     state = ChannelState(np.ones((4, 3, 5)), np.ones((4, 5)), np.ones(4), np.ones(4))
     with pytest.raises(ValueError, match="solver"):
         state.body_velocity("simplex")
+
+
+def test_readme_new_locomotor_example_runs():
+    """The README's worked example (its own closed-form asserts) runs as written."""
+    from pathlib import Path
+
+    text = (Path(__file__).parent.parent / "README.md").read_text()
+    blocks = [b.split("```", 1)[0] for b in text.split("```python\n")[1:]]
+    example = [b for b in blocks if b.startswith("# README example: new locomotor")]
+    assert len(example) == 1
+    exec(compile(example[0], "README.md", "exec"), {})
