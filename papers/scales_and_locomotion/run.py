@@ -19,6 +19,7 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import final
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -35,7 +36,7 @@ from analysis.plots import (
 )
 from analysis.prediction import compare_prediction
 from analysis.recording import RecordingError, record_runs
-from finsler import se2
+from finsler import AbstractLocomotor, se2
 from systems import purcell, scaled_two_link, viscous_two_link
 
 HERE = Path(__file__).resolve().parent
@@ -78,6 +79,27 @@ class Row:
     exact: np.ndarray
     predicted: np.ndarray
     relative_error: float
+
+
+@final
+class _Masked(AbstractLocomotor):
+    """A locomotor whose body velocity has some components switched off (``keep`` 0/1)."""
+
+    def __init__(self, base, keep):
+        self.base, self.keep = base, np.asarray(keep, dtype=float)
+
+    @property
+    def shape_dim(self):
+        return self.base.shape_dim
+
+    def body_velocity(self, alpha, alpha_dot):
+        return self.base.body_velocity(alpha, alpha_dot) * self.keep
+
+    def power(self, alpha, alpha_dot):
+        return self.base.power(alpha, alpha_dot)
+
+
+_MASKS = ((1, 1, 1), (1, 0, 1), (1, 1, 0), (0, 1, 1))
 
 
 def _e(x, spec=".1e"):
@@ -366,18 +388,28 @@ def check_claims(scaled, viscous, rows):
         f"max |A±_y| = {_e(np.abs(diff[:, 1]).max())}",
         "holds",
     )
+    drift = []
+    for amp in (1.0, 1.5):
+        gait = SineGait(amp)
+        y = [net_displacement(_Masked(scaled, keep), gait, RTOL)[1] for keep in _MASKS]
+        drift.append(
+            f"amplitude {amp:g}: y = {y[0]:+.3e} exact, {y[1]:+.3e} with v_y removed, "
+            f"{_e(y[2], '+.3e')} with ω removed, {y[3]:+.3e} with v_x removed"
+        )
     add(
         "Sec. 4, footnote",
         "the only source of y displacement is from combinations of x and θ motion over the "
         "course of a gait",
-        "the prediction exp(∫A± dα) has y ≠ 0 only through the exponential of (x, 0, θ); "
-        "centred gaits have ∫A± = (x, 0, 0), so the prediction gives y = 0, yet the exact "
-        "centred gaits drift sideways: "
+        "integrating ġ = g ξ with components of ξ switched off: "
+        + "; ".join(drift)
+        + ". The y drift is the interplay of x and θ motion within the cycle. The prediction "
+        "exp(∫A± dα) keeps only the net x and θ, so for centred gaits (net θ = 0) it gives "
+        "y = 0 and misses the drift: "
         + ", ".join(
-            f"amplitude {r.amplitude:g}: y/x = {r.exact[1] / r.exact[0]:+.3f}" for r in centred_rows
-        )
-        + " (from the within-cycle interplay of x and θ, which the prediction drops)",
-        "holds in words; the prediction misses this y",
+            f"amplitude {r.amplitude:g}: exact y/x = {r.exact[1] / r.exact[0]:+.3f}"
+            for r in centred_rows
+        ),
+        "holds; the prediction misses this y for centred gaits",
     )
     add(
         "Fig. 4(a)",
