@@ -76,8 +76,8 @@ def test_every_claim_is_filled_and_the_disagreements_are_named(claims):
     assert len(claims) >= 25
     for c in claims:
         assert c.where and c.paper and c.computed and c.verdict
-    flagged = {c.where for c in claims if "disagree" in c.verdict or "swapped" in c.verdict}
-    assert {"Sec. 2", "Sec. 3.1 vs Eq. (PiecewiseMotilityOne)", "Fig. 2(c)"} <= flagged
+    flagged = {c.where for c in claims if c.conflict}
+    assert flagged == {"Sec. 2", "Sec. 2.1", "Sec. 3.1 vs Eq. (PiecewiseMotilityOne)", "Fig. 2(c)"}
 
 
 def test_claims_markdown(tmp_path, claims, rows):

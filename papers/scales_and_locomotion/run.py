@@ -67,6 +67,7 @@ class Claim:
     paper: str
     computed: str
     verdict: str
+    conflict: bool = False  # the paper's words disagree with its equations or figures
 
 
 @dataclass(frozen=True)
@@ -141,8 +142,8 @@ def check_claims(scaled, viscous, rows):
     """Every checkable claim of the paper (Secs. 1-4, captions, footnotes, conclusion)."""
     claims = []
 
-    def add(where, paper, computed, verdict):
-        claims.append(Claim(where, paper, computed, verdict))
+    def add(where, paper, computed, verdict, conflict=False):
+        claims.append(Claim(where, paper, computed, verdict, conflict))
 
     d = scaled.drag
     add(
@@ -190,6 +191,7 @@ def check_claims(scaled, viscous, rows):
         "Eq. (uLon) and the title make only the longitudinal coefficient direction-dependent; "
         "lateral drag is the same in both directions in the paper's model and in ours",
         "words disagree with the equations (should read longitudinal)",
+        conflict=True,
     )
     add(
         "Sec. 2.1",
@@ -197,6 +199,7 @@ def check_claims(scaled, viscous, rows):
         "J_i maps (g̊, α̇) ∈ ℝ⁴ to a link twist ∈ ℝ³ (3 × 4), so J_iᵀ C_i J_i is 4 × 4; the 3 × 4 "
         "force map used next is its first three rows",
         "words disagree with the equation (dimension)",
+        conflict=True,
     )
     vp, _ = _motility(viscous)
     nz = _nonzero(ALPHA)
@@ -237,6 +240,7 @@ def check_claims(scaled, viscous, rows):
         "the left arrow is the one followed while α decreases (A y-slope negative: y rises as "
         "α falls)",
         "words disagree with the figure (second “increases” should be “decreases”)",
+        conflict=True,
     )
     scallop = [
         SineGait(1.0),
@@ -296,12 +300,15 @@ def check_claims(scaled, viscous, rows):
         "swimmer is opening)”; equation: A = A_SR for d|α|/dt ≥ 0 “(opening)”, A_RS for "
         "d|α|/dt < 0 “(closing)”",
         f"SR (tail smooth, head rough) on exactly the states with d|α|/dt > 0: "
-        f"{'all' if sr_when_opening else 'not all'} {opening.size} grid states. So the quadrants in the text and the condition "
-        "in the equation agree with the computation, and with each other (in those quadrants "
-        "|α| grows). Only the words conflict: the same states are called “closing” in the text "
-        "and “opening” in the equation. With α the joint angle, |α| growing is the joint "
-        "opening, so the equation's label is right and the text's parentheticals are swapped",
-        "equation holds; the text's “closing”/“opening” labels are swapped",
+        f"{'all' if sr_when_opening else 'not all'} {opening.size} grid states. So the "
+        "quadrants in the text and the condition in the equation both agree with the "
+        "computation and with each other (in those quadrants |α| grows). Only the names "
+        "conflict: the same states are “closing” in the text and “opening” in the equation. "
+        "By the equation's own definition (opening ⇔ d|α|/dt ≥ 0) the text's parentheticals "
+        "are swapped; no computation can say which word the authors meant",
+        "the math holds in both places; the text and the equation name the same states "
+        "oppositely (text's “closing”/“opening” swapped)",
+        conflict=True,
     )
     plus, minus = _motility(scaled)
     by_pattern = [
@@ -535,7 +542,7 @@ def write_claims(path, claims, rows):
             f"| {r.kind} | {r.amplitude:g} | {r.offset:g} | [{lo:g}, {hi:g}] | {_fmt(r.exact)} "
             f"| {_fmt(r.predicted)} | {r.relative_error:.2%} |"
         )
-    flagged = [c for c in claims if "disagree" in c.verdict or "swapped" in c.verdict]
+    flagged = [c for c in claims if c.conflict]
     out += ["", "## Where the paper's words disagree with its equations or figures", ""]
     out += [f"- **{c.where}**: {c.paper} — {c.verdict}." for c in flagged]
     out.append("")
