@@ -6,10 +6,15 @@ the length-weighted centre of the links, which for the ``com-mean`` body frame m
 logged body-frame pose.
 """
 
+import tempfile
+from pathlib import Path
+
 import numpy as np
 import pyarrow as pa
 import pytest
 import rerun as rr
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from analysis import SineGait, trajectory
 from analysis.recording import RecordingError, record_runs, record_trajectory
@@ -216,3 +221,36 @@ def test_bad_arguments(scaled_run, tmp_path):
     with pytest.raises(TypeError, match="path"):
         record_trajectory(traj, system, 3)
     assert not list(tmp_path.iterdir())
+
+
+def test_two_joint_chain_records_without_motility_curves(tmp_path):
+    system = scaled_three_link()
+    traj = trajectory(system, SineGait([0.8, 0.8], phase=[0.0, np.pi / 2]), n_samples=21)
+    rec = read_recording(record_trajectory(traj, system, tmp_path / "three.rrd"))
+    _, table = rec["/world/links"]
+    strips = np.array(table.column("LineStrips2D:strips").to_pylist())
+    assert strips.shape == (21, 3, 2, 2)
+    np.testing.assert_allclose(strips[:, :-1, 1], strips[:, 1:, 0], atol=1e-6)  # joints
+    assert {"/shape/alpha_1", "/drag_pattern/link_2"} <= set(rec)
+    assert not any(e.startswith("/motility") for e in rec)  # A± curves are for one joint
+
+
+@settings(max_examples=8, deadline=None)
+@given(
+    amplitude=st.floats(0.1, 1.2),
+    offset=st.floats(-0.8, 0.8),
+    periods=st.integers(1, 4),
+)
+def test_recorded_pose_after_k_periods_is_the_k_th_power(amplitude, offset, periods):
+    """Group property: after k periods the body frame is at Δg^k (composed independently)."""
+    system = scaled_two_link()
+    traj = trajectory(system, SineGait(amplitude, offset=offset), n_samples=9)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = record_trajectory(traj, system, Path(tmp) / "k.rrd", periods=periods)
+        times, table = read_recording(path)["/world/body_frame"]
+    assert times[0] == 0.0 and times[-1] == pytest.approx(periods * 2 * np.pi, abs=1e-8)
+    origins = np.array(table.column("Arrows2D:origins").to_pylist())[:, 0]
+    power = np.zeros(3)
+    for _ in range(periods):
+        power = se2.compose(power, traj.g[-1])
+    np.testing.assert_allclose(origins[-1], power[:2], atol=1e-6)
