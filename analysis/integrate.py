@@ -12,8 +12,8 @@ switches (for ``m = 1`` also where :math:`\dot\alpha = 0`) and where the gait's 
 2. integrates each switch-free segment with the sixth-order Magnus method on three
    Gauss–Legendre nodes per step, :math:`g_{n+1} = g_n \exp\Omega_n`, using
    :func:`finsler.se2.exp`; step sizes are halved until the error estimate meets the tolerance
-   (the difference of two successive results, divided by :math:`2^6 - 1` only once the
-   halvings show sixth-order convergence);
+   (the difference of two successive results, divided by 15 only once the halvings show
+   sixth-order convergence);
 3. verifies that the drag pattern at every quadrature node is the pattern of its segment (a missed
    switch is added and the run repeated).
 
@@ -39,10 +39,20 @@ _SQ15 = np.sqrt(15.0)
 _NODES = 0.5 + np.array([-1.0, 0.0, 1.0]) * _SQ15 / 10.0
 _WEIGHTS = np.array([5.0, 8.0, 5.0]) / 18.0
 _ORDER = 6
+_SAFE_RATIO = 15.0
 # A switching function is "at zero" (its sign undetermined) below this fraction of its range.
 _ZERO_TOL = 1e-9
 # Samples at piece ends are taken this fraction of the piece inside it (one-sided values).
 _INSET = 1e-11
+# A channel whose interpolating parabola dips below this fraction of its local value between
+# samples is refined (it may cross zero twice between samples); down to this width / period.
+_DIP_RATIO = 0.1
+_DIP_MIN_WIDTH = 1e-7
+_MAX_ROUNDS = 80
+# Located switches are confirmed by samples this fraction of the period on either side.
+_PIN = 1e-8
+# Rounding level of a switching value relative to its range over the gait.
+_ROUNDING = 4 * np.finfo(float).eps
 _MIN_RTOL = 1e-13
 _MAX_STEPS = 2**17
 
@@ -103,12 +113,13 @@ def _signed(values, pattern):
     return np.where(pattern, -values, values)
 
 
-def _locate(sw, lo, hi, pattern, t_tol):
+def _locate(sw, lo, hi, pattern, t_tol, value_tol):
     """First exit time from the cone of ``pattern`` in each bracket ``(lo, hi)``.
 
     Each channel whose signed rate on the cone is positive at ``lo`` and negative at ``hi`` is
     a smooth function of time there; its root is found by Illinois regula falsi (stopped when
-    the value is zero to rounding or the bracket is below ``t_tol``) and the earliest root of
+    the value is below ``value_tol`` (per channel, rounding level) or ``1e-14`` of its bracket
+    values, or the bracket is below ``t_tol``) and the earliest root of
     the bracket is the switch. Returns the times and a bool array marking brackets where no
     channel changes sign.
     """
@@ -119,7 +130,7 @@ def _locate(sw, lo, hi, pattern, t_tol):
     pair, chan = np.nonzero(crossing)  # one root search per (bracket, channel)
     a, b = lo[pair], hi[pair]
     fa, fb = f_lo[pair, chan], f_hi[pair, chan]
-    f_tol = 1e-14 * np.maximum(fa, -fb)
+    f_tol = np.maximum(1e-14 * np.maximum(fa, -fb), value_tol[chan])
     root = 0.5 * (a + b)
     done = np.zeros(pair.size, dtype=bool)
     side = np.zeros(pair.size, dtype=int)  # which end moved last: -1 lo, +1 hi
@@ -155,6 +166,40 @@ class _Segments:
     known: np.ndarray  # [k] bool: pattern known (False: switching functions ~0 throughout)
 
 
+def _dips(t, signed, pattern, piece, min_width):
+    """Sample times where a channel may dip to zero and back between samples.
+
+    For each run of three consecutive samples with one pattern, the parabola through each
+    channel's signed value is tested: if it has a minimum inside the run that comes below
+    ``_DIP_RATIO`` of the run's largest value, the channel may cross twice unseen, and the
+    vertex and both midpoints are returned as new samples (runs narrower than ``min_width``
+    are left alone).
+    """
+    if t.size < 3 or signed.shape[1] == 0:
+        return np.zeros(0)
+    t0, t1, t2 = t[:-2, None], t[1:-1, None], t[2:, None]
+    y0, y1, y2 = signed[:-2], signed[1:-1], signed[2:]
+    same = (
+        np.all(pattern[:-2] == pattern[1:-1], axis=1)
+        & np.all(pattern[1:-1] == pattern[2:], axis=1)
+        & (piece[:-2] == piece[2:])
+        & (t[2:] - t[:-2] > min_width)
+    )
+    d01, d12 = (y1 - y0) / (t1 - t0), (y2 - y1) / (t2 - t1)
+    curv = (d12 - d01) / (t2 - t0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        vertex = 0.5 * (t0 + t1) - d01 / (2 * curv)
+        low = y0 + d01 * (vertex - t0) + curv * (vertex - t0) * (vertex - t1)
+    top = np.maximum(np.maximum(y0, y1), y2)
+    risky = (curv > 0) & (vertex > t0) & (vertex < t2) & (low < _DIP_RATIO * top)
+    run = same & np.any(risky, axis=1)
+    if not run.any():
+        return np.zeros(0)
+    where = np.where(risky[run], vertex[run], np.nan)
+    first = np.nanmin(where, axis=1)
+    return np.concatenate([first, 0.5 * (t[:-2] + t[1:-1])[run], 0.5 * (t[1:-1] + t[2:])[run]])
+
+
 def _segments(sw, gait, n_grid, extra_samples=()):
     """Switch-free segments of one period."""
     period = gait.period
@@ -170,8 +215,9 @@ def _segments(sw, gait, n_grid, extra_samples=()):
         pieces.append(np.linspace(a + inset, b - inset, n))
     samples = np.concatenate(pieces + [np.asarray(extra_samples, dtype=float)])
     t_tol = 4 * np.finfo(float).eps * period
+    delta = _PIN * period
     scale = None
-    for _ in range(60):
+    for _ in range(_MAX_ROUNDS):
         samples = np.unique(samples)
         piece = np.searchsorted(breaks, samples, side="right") - 1
         values = sw.exact(samples)
@@ -181,28 +227,36 @@ def _segments(sw, gait, n_grid, extra_samples=()):
         determined = np.all((np.abs(values) > _ZERO_TOL * scale) | ~live, axis=1)
         pats = (values < 0) & live
         t, p, pc = samples[determined], pats[determined], piece[determined]
+        dips = _dips(t, _signed(values[determined], p)[:, live], p, pc, _DIP_MIN_WIDTH * period)
+        if dips.size:
+            samples = np.concatenate([samples, dips])
+            continue
         change = np.flatnonzero(np.any(p[1:] != p[:-1], axis=1) & (pc[1:] == pc[:-1]))
         if change.size == 0:
             switches = np.zeros(0)
             break
         lo, hi = t[change], t[change + 1]
-        switches, bad = _locate(sw, lo, hi, p[change], t_tol)
-        # Accept a located switch only if the patterns on both sides of it are as bracketed.
-        mids = np.concatenate([0.5 * (lo + switches), 0.5 * (switches + hi)])
-        mv = sw.exact(mids)
-        mdet = np.all((np.abs(mv) > _ZERO_TOL * scale) | ~live, axis=1)
-        mp = (mv < 0) & live
-        nb = change.size
-        ok = (
-            ~bad
-            & mdet[:nb]
-            & mdet[nb:]
-            & np.all(mp[:nb] == p[change], axis=1)
-            & np.all(mp[nb:] == p[change + 1], axis=1)
-        )
-        if ok.all():
+        switches, bad = _locate(sw, lo, hi, p[change], t_tol, _ROUNDING * scale)
+        # Accept once every switch is pinned between samples within `delta` of it: another
+        # switch hiding in (lo, hi) then shows up as a pattern change in the next round.
+        tight = ~bad & (switches - lo <= 2 * delta) & (hi - switches <= 2 * delta)
+        if tight.all():
             break
-        samples = np.concatenate([samples, mids[:nb][~ok], mids[nb:][~ok], 0.5 * (lo + hi)[~ok]])
+        loose = ~tight & ~bad
+        before, after = switches - delta, switches + delta
+        grown = np.unique(
+            np.concatenate(
+                [
+                    samples,
+                    before[loose & (before > lo)],
+                    after[loose & (after < hi)],
+                    0.5 * (lo + hi)[bad],
+                ]
+            )
+        )
+        if grown.size == samples.size:  # pins undetermined (switching values ~0 there)
+            break
+        samples = grown
     else:
         raise RuntimeError("could not separate the drag-pattern switches of this gait")
     edges = np.unique(np.concatenate([breaks, switches]))
@@ -334,11 +388,12 @@ def _evaluate(system, sw, gait, t0, h):
 def _error_estimate(diff, previous_diff):
     """Error of the finer of two runs whose results differ by ``diff``.
 
-    Richardson's ``diff / (2**order - 1)`` only once the previous halving shrank the difference
-    by at least ``2**(order - 1)`` (asymptotic regime observed); ``diff`` itself before that.
+    Once the previous halving shrank the difference by at least ``2**(order - 1)`` (the
+    asymptotic regime is observed) the error is taken as ``diff / 15``, a factor 4 above
+    Richardson's ``diff / (2**order - 1)`` for safety; before that, ``diff`` itself.
     """
     if previous_diff is not None and diff * 2 ** (_ORDER - 1) <= previous_diff:
-        return diff / (2**_ORDER - 1)
+        return diff / _SAFE_RATIO
     return diff
 
 
@@ -388,7 +443,7 @@ def solve_gait(system, gait, rtol=1e-10, n_grid=64, extra_edges=None) -> GaitSol
         segs = _segments(sw, gait, n_grid, added)
         edges = np.unique(np.concatenate([segs.edges, extra]))
         seg_of_edge = np.clip(np.searchsorted(segs.edges, edges[:-1], side="right") - 1, 0, None)
-        n_total = 32
+        n_total = 16
         previous = previous_diff = None
         while True:
             t0, h, seg = _steps(edges, n_total, period)

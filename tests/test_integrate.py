@@ -157,6 +157,19 @@ def test_two_dimensional_against_fixed_step_rk4():
     assert np.linalg.norm(ours[:2]) > 1e-2  # it does move
 
 
+def test_cluster_of_close_switches_is_resolved():
+    # Three switches within 0.021 s near t = 1.2 (narrower than the sampling grid): missing the
+    # inner two once cost 3e-6 in x. Reference: fixed-step RK4 (error ~1e-7, see above).
+    system = scaled_three_link()
+    gait = SineGait(
+        [0.22204729, 0.80281049], offset=[0.02288599, -0.10216097], phase=[4.73057222, 1.81916898]
+    )
+    sol = solve_gait(system, gait, rtol=1e-6)
+    cluster = sol.switch_times[(sol.switch_times > 1.18) & (sol.switch_times < 1.22)]
+    assert cluster.size == 3
+    assert np.max(np.abs(sol.displacement - rk4_fixed(system, gait, 20000))) < 1e-7
+
+
 def test_converges_to_refined_run():
     system, gait = scaled_three_link(), SineGait([0.8, 0.5], phase=[0.0, 1.0])
     fine = solve_gait(system, gait, rtol=1e-13)
