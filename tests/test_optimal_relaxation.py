@@ -160,3 +160,18 @@ def test_sampled_integrands_are_corrected_to_chords():
 def test_opposite_directions():
     tau = unit_directions(16)
     assert np.allclose(tau[_opposite(16)], -tau)
+
+
+@pytest.mark.parametrize("system_factory", [purcell, scaled_three_link])
+def test_feasible_ratio_is_below_the_bound(system_factory):
+    """feasible_ratio is the ratio of a feasible point: never above the relaxed optimum."""
+    from analysis.optimal import feasible_ratio
+
+    data = sample_relaxation_data(system_factory(), ShapeGrid(2, 2.0, 14))
+    c = data.grid.centres
+    X, Y = np.meshgrid(c, c, indexing="ij")
+    for orientation in ("ccw", "cw"):
+        bound, _, _ = maximise_ratio(GridRelaxation(data, orientation))
+        for rad in (0.5, 0.9, 1.4):
+            u = (X**2 + Y**2 <= rad**2).astype(float)
+            assert feasible_ratio(data, u, orientation) <= bound + 1e-9

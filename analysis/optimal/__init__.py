@@ -6,7 +6,7 @@
 exact dynamics (:mod:`.refine`) and the result (:mod:`.result`).
 """
 
-from .extract import level_set_loops, stroke_gait
+from .extract import best_stroke, level_set_loops, stroke_gait
 from .interval import IntervalOptimum, best_ratio_run, max_sum_run, optimize_interval
 from .optimize import DEFAULT_GRID, first_order_objective, optimize_gait
 from .problem import OBJECTIVES, ShapeGrid, first_order_integrals, interval_integrands
@@ -17,8 +17,10 @@ from .relaxation import (
     GridRelaxation,
     RelaxationData,
     RelaxedSolution,
+    feasible_ratio,
     maximise_ratio,
     sample_relaxation_data,
+    solve_orientations,
 )
 from .result import OptimalGait, relative_gap
 
@@ -35,7 +37,9 @@ __all__ = [
     "Refinement",
     "ShapeGrid",
     "best_ratio_run",
+    "best_stroke",
     "exact_objective",
+    "feasible_ratio",
     "first_order_integrals",
     "first_order_objective",
     "interval_integrands",
@@ -47,5 +51,6 @@ __all__ = [
     "refine_gait",
     "relative_gap",
     "sample_relaxation_data",
+    "solve_orientations",
     "stroke_gait",
 ]

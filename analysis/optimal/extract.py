@@ -10,12 +10,13 @@ from __future__ import annotations
 
 import contourpy
 import numpy as np
+from scipy import optimize
 
 from analysis.gaits import FourierGait, WaypointGait
 
-from .problem import ShapeGrid
+from .problem import ShapeGrid, first_order_integrals
 
-__all__ = ["level_set_loops", "resample_closed", "stroke_gait"]
+__all__ = ["best_stroke", "level_set_loops", "resample_closed", "stroke_gait"]
 
 #: Thresholds tried on ``u / max(u)``.
 LEVELS = (0.2, 0.35, 0.5, 0.65, 0.8)
@@ -81,3 +82,52 @@ def stroke_gait(centre, direction, half_length: float) -> FourierGait:
     r"""A retraced stroke :math:`\alpha(t) = c + \tfrac{\ell}{2}\,\tau\cos t` through ``centre``."""
     direction = np.asarray(direction, dtype=float)
     return FourierGait(np.asarray(centre, float), (half_length * direction)[None], np.zeros((1, 2)))
+
+
+def _stroke_efficiency(system, p):
+    """First-order efficiency of an infinitesimal stroke at ``p[:2]`` along angle ``p[2]``."""
+    tau = np.array([[np.cos(p[2]), np.sin(p[2])]])
+    state = system.solve(np.asarray(p[:2])[None], np.concatenate([tau, -tau]))
+    return state.body_velocity[:, 0].sum() / np.sqrt(state.power).sum()
+
+
+def best_stroke(system, data, max_length: float | None = None) -> FourierGait:
+    r"""The retraced stroke of best first-order efficiency, polished off the sampled grid.
+
+    Starts at the best sampled corner and direction (:attr:`RelaxationData.stroke_ratio`),
+    maximises the infinitesimal stroke efficiency
+    :math:`(A_x(\tau) + A_x(-\tau)) / (F(\tau) + F(-\tau))` over centre and angle
+    (Nelder–Mead, centre kept in the box), and returns a stroke one cell long or, with
+    ``max_length``, as long as that Finsler-length budget allows (inside the box).
+    """
+    grid = data.grid
+    ratio = data.stroke_ratio
+    c, k = np.unravel_index(np.argmax(ratio), ratio.shape)
+    centre0, d0 = data.corners.reshape(-1, 2)[c], data.directions[k]
+    lim = grid.limit - grid.spacing
+    res = optimize.minimize(
+        lambda p: -_stroke_efficiency(system, np.concatenate([np.clip(p[:2], -lim, lim), p[2:]])),
+        np.concatenate([centre0, [np.arctan2(d0[1], d0[0])]]),
+        method="Nelder-Mead",
+        options={"xatol": 1e-6, "fatol": 1e-12, "maxiter": 400},
+    )
+    centre = np.clip(res.x[:2], -lim, lim)
+    direction = np.array([np.cos(res.x[2]), np.sin(res.x[2])])
+    half = 0.5 * grid.spacing
+    if max_length is not None:
+        # the longest stroke inside the box about this centre, then bisect to the budget
+        with np.errstate(divide="ignore"):
+            room = np.min(
+                np.where(
+                    np.abs(direction) > 0, (grid.limit - np.abs(centre)) / np.abs(direction), np.inf
+                )
+            )
+        lo, hi = 0.0, 0.999 * room
+        if first_order_integrals(system, stroke_gait(centre, direction, hi))[1] <= max_length:
+            return stroke_gait(centre, direction, hi)
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            ell = first_order_integrals(system, stroke_gait(centre, direction, mid))[1]
+            lo, hi = (mid, hi) if ell <= max_length else (lo, mid)
+        half = lo
+    return stroke_gait(centre, direction, half)

@@ -8,24 +8,16 @@ r"""``optimize_gait``: globally optimal gaits with a certified gap (issue 4, MAT
 
 from __future__ import annotations
 
-import numpy as np
-
 from analysis.gaits import SineGait
 from analysis.local_optimizer import fit_fourier
 from finsler import AbstractDissipativeLocomotor
 from finsler._validation import as_positive_scalar
 
-from .extract import level_set_loops, stroke_gait
+from .extract import best_stroke, level_set_loops
 from .interval import optimize_interval
 from .problem import ShapeGrid, check_limit, check_objective, first_order_integrals
 from .refine import exact_objective, refine_gait
-from .relaxation import (
-    ORIENTATIONS,
-    DinkelbachStep,
-    GridRelaxation,
-    maximise_ratio,
-    sample_relaxation_data,
-)
+from .relaxation import sample_relaxation_data, solve_orientations
 from .result import OptimalGait, relative_gap
 
 __all__ = ["DEFAULT_GRID", "optimize_gait"]
@@ -57,7 +49,7 @@ def optimize_gait(
     max_length=None,
     n_directions=16,
     refine=True,
-    n_harmonics=3,
+    n_harmonics=4,
     refine_iterations=15,
 ) -> OptimalGait:
     r"""The gait maximising net x-displacement, or x-displacement per Finsler length.
@@ -188,27 +180,7 @@ def _optimize_2d(
             "curves (retraced zig-zags add even-part displacement without end): give "
             "max_length (a Finsler-length budget) or use objective='efficiency'"
         )
-    bounds, solutions, history = {}, {}, []
-    for orientation in ORIENTATIONS:
-        relax = GridRelaxation(data, orientation, length_budget=max_length is not None)
-        if objective == "efficiency":
-            bound, sol, steps = maximise_ratio(relax, min_area)
-            history.extend(steps)
-        else:
-            sol = relax.solve(0.0, min_area, max_length)
-            bound = sol.value
-            history.append(
-                DinkelbachStep(
-                    orientation,
-                    0.0,
-                    sol.value,
-                    sol.displacement,
-                    sol.length,
-                    sol.solve_time,
-                    sol.u,
-                )
-            )
-        bounds[orientation], solutions[orientation] = bound, sol
+    bounds, solutions, history = solve_orientations(data, objective, min_area, max_length)
     candidates = []
     for orientation, sol in solutions.items():
         for _, loop in level_set_loops(sol.u, grid, orientation):
@@ -216,12 +188,11 @@ def _optimize_2d(
                 loop = _shrink_to_budget(system, loop, max_length)
             candidates.append((first_order_objective(system, loop, objective), orientation, loop))
     limit_value = float("nan")
-    if objective == "efficiency":
-        ratio = data.stroke_ratio
-        c, k = np.unravel_index(np.argmax(ratio), ratio.shape)
-        limit_value = float(ratio[c, k])
-        stroke = stroke_gait(data.corners.reshape(-1, 2)[c], data.directions[k], 0.5 * grid.spacing)
+    if objective == "efficiency" or not data.reversible:
+        stroke = best_stroke(system, data, max_length)
         candidates.append((first_order_objective(system, stroke, objective), "stroke", stroke))
+        if objective == "efficiency":
+            limit_value = candidates[-1][0]
     if not candidates:
         raise RuntimeError("no level set of the relaxed solution gave a closed loop")
     fo, orientation, gait = max(candidates, key=lambda c: c[0])

@@ -109,6 +109,12 @@ def refine_gait(
     m, k, period = start.dim, start.cos.shape[0], start.period
     ts = np.arange(_CONSTRAINT_SAMPLES) * (period / _CONSTRAINT_SAMPLES)
     start = _inside(start, joint_limit, ts)
+    for _ in range(20):  # a Fourier fit can be a little longer than the loop it fits
+        ell = first_order_integrals(system, start)[1]
+        if max_length is None or ell <= max_length:
+            break
+        f = 0.995 * max_length / ell
+        start = FourierGait(start.offset, f * start.cos, f * start.sin, start.period)
     length0 = first_order_integrals(system, start)[1]
     best = {"value": -np.inf, "p": _pack(start), "trace": [], "n": 0}
 

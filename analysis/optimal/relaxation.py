@@ -46,8 +46,10 @@ __all__ = [
     "GridRelaxation",
     "RelaxationData",
     "RelaxedSolution",
+    "feasible_ratio",
     "maximise_ratio",
     "sample_relaxation_data",
+    "solve_orientations",
 ]
 
 ORIENTATIONS = ("ccw", "cw")
@@ -305,13 +307,55 @@ class DinkelbachStep:
     u: np.ndarray
 
 
+def feasible_ratio(data: RelaxationData, u, orientation: str) -> float:
+    r"""Ratio :math:`X_1/\ell` of the relaxation at a feasible point: ``u`` with the natural :math:`\mu`.
+
+    The natural decomposition writes each rotated gradient :math:`Rg_c` with the two sampled
+    directions around it (non-negative weights), so ``(u, mu)`` is feasible and its ratio is a
+    lower bound on the relaxed optimum: a valid Dinkelbach start.
+
+    Parameters
+    ----------
+    data : RelaxationData
+    u : ndarray, shape=[n, n]
+        Values in ``[0, 1]``, 0 on the outer ring.
+    orientation : {"ccw", "cw"}
+    """
+    n = data.grid.n
+    gx, gy = _difference_maps(n)
+    ui = np.asarray(u, float)[1:-1, 1:-1].ravel()
+    target = np.stack([gy @ ui, -(gx @ ui)], axis=-1)
+    if orientation == "cw":
+        target = -target  # the directions are negated instead of the samples
+    J = data.directions.shape[0]
+    step = 2 * np.pi / J
+    theta = np.mod(np.arctan2(target[:, 1], target[:, 0]), 2 * np.pi)
+    k = np.minimum((theta // step).astype(int), J - 1)
+    k1 = (k + 1) % J
+    r = np.linalg.norm(target, axis=1)
+    frac = theta - k * step
+    w0 = r * np.sin(step - frac) / np.sin(step)
+    w1 = r * np.sin(frac) / np.sin(step)
+    rows = np.arange(target.shape[0])
+    disp = np.sum(w0 * data.a[rows, k] + w1 * data.a[rows, k1])
+    length = np.sum(w0 * data.F[rows, k] + w1 * data.F[rows, k1])
+    return float(disp / length) if length > 0 else -np.inf
+
+
 def maximise_ratio(
-    relax: GridRelaxation, min_area: float = 0.0, rtol: float = 1e-6, max_iter: int = 30
+    relax: GridRelaxation,
+    min_area: float = 0.0,
+    start: float = -np.inf,
+    rtol: float = 1e-6,
+    max_iter: int = 30,
 ):
     r"""Relaxed efficiency optimum :math:`\max X_1/\ell` by Dinkelbach's method.
 
-    Starts at the best retraced-stroke efficiency (a feasible point of the relaxation, so
-    :math:`\Phi(\lambda_0) \ge 0` without a minimum area); each step solves the problem at
+    Starts at :math:`\lambda_0 = \max(\text{start}, \text{best retraced-stroke efficiency})`.
+    The stroke is a feasible point of the relaxation; ``start`` should be the ratio of another
+    one (:func:`feasible_ratio`), or an upper estimate to be checked (e.g. the other
+    orientation's bound): if :math:`\Phi(\lambda_0) \le 0` then :math:`\lambda_0` bounds this
+    problem and the iteration stops there. Each step solves the problem at
     :math:`\lambda_k` and moves to the maximiser's ratio (Newton's method on the convex,
     decreasing :math:`\Phi`). It stops when :math:`\Phi(\lambda_k) \le \text{rtol}\,\lambda_k \ell`,
     i.e. when no relaxed point beats :math:`\lambda_k` by more than ``rtol`` relatively.
@@ -324,7 +368,7 @@ def maximise_ratio(
         The maximiser with the largest ratio.
     history : list of DinkelbachStep
     """
-    lam = max(float(relax.data.stroke_ratio.max()), 0.0)
+    lam = max(float(relax.data.stroke_ratio.max()), 0.0, float(start))
     history, best, best_ratio = [], None, -np.inf
     for _ in range(max_iter):
         sol = relax.solve(lam, min_area)
@@ -353,3 +397,65 @@ def maximise_ratio(
     else:
         raise RuntimeError(f"Dinkelbach did not converge in {max_iter} steps")
     return max(lam, best_ratio), best, history
+
+
+def _disc_start(data, orientation):
+    """Best :func:`feasible_ratio` over a few discs in the box: a Dinkelbach start from below."""
+    c = data.grid.centres
+    x, y = np.meshgrid(c, c, indexing="ij")
+    lim = data.grid.limit - 1.5 * data.grid.spacing
+    best = -np.inf
+    for cx, cy, rad in [(0, 0, 0.9), (0, 0, 0.6), (0, 0, 0.3)] + [
+        (sx * 0.5, sy * 0.5, 0.45) for sx in (-1, 1) for sy in (-1, 1)
+    ]:
+        u = ((x - cx * lim) ** 2 + (y - cy * lim) ** 2 <= (rad * lim) ** 2).astype(float)
+        u[[0, -1]] = 0.0
+        u[:, [0, -1]] = 0.0
+        if u.any():
+            best = max(best, feasible_ratio(data, u, orientation))
+    return best
+
+
+def solve_orientations(data, objective="efficiency", min_area=0.0, max_length=None):
+    r"""Solve the relaxation for both orientations.
+
+    Efficiency: Dinkelbach (:func:`maximise_ratio`) for the more promising orientation first
+    (by :func:`feasible_ratio` of a few discs), then for the other, started at the first's
+    bound, which a single solve certifies when the other orientation cannot beat it (its
+    reported bound is then that upper bound, not its own optimum). Displacement: one solve
+    each at :math:`\lambda = 0`.
+
+    Returns
+    -------
+    bounds : dict
+        Upper bound per orientation.
+    solutions : dict
+        The maximiser (:class:`RelaxedSolution`) per orientation.
+    history : list of DinkelbachStep
+    """
+    bounds, solutions, history = {}, {}, []
+    starts = {o: _disc_start(data, o) for o in ORIENTATIONS}
+    for orientation in sorted(ORIENTATIONS, key=starts.get, reverse=True):
+        relax = GridRelaxation(data, orientation, length_budget=max_length is not None)
+        if objective == "efficiency":
+            # the better orientation first; the other starts at its bound, which one solve
+            # certifies when that orientation cannot beat it
+            start = max([starts[orientation], *bounds.values()])
+            bound, sol, steps = maximise_ratio(relax, min_area, start)
+            history.extend(steps)
+        else:
+            sol = relax.solve(0.0, min_area, max_length)
+            bound = sol.value
+            history.append(
+                DinkelbachStep(
+                    orientation,
+                    0.0,
+                    sol.value,
+                    sol.displacement,
+                    sol.length,
+                    sol.solve_time,
+                    sol.u,
+                )
+            )
+        bounds[orientation], solutions[orientation] = bound, sol
+    return bounds, solutions, history

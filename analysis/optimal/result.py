@@ -60,7 +60,7 @@ class OptimalGait:
     interval : IntervalOptimum or None
         The 1-D optimum.
     limit_value : float
-        Supremum approached by degenerate gaits (the best stroke's first-order efficiency);
+        First-order efficiency of the best (one-cell) retraced stroke, which degenerate gaits approach;
         NaN when not applicable.
     data : RelaxationData or None
         The sampled integrands the relaxation used (2-D).
