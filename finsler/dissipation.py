@@ -402,25 +402,27 @@ class _Problem:
         scale = np.max(np.abs(self.wr), axis=0, initial=0.0)
         out = np.empty_like(xi)
         active = np.arange(n)
+        stuck = np.zeros(n, dtype=bool)
+        excess = self._excess(self._asym_rates(xi, active))
         for _ in range(_NEWTON_MAX_ITER):
-            excess = self._excess(self._asym_rates(xi, active))
             m, b = self._pattern_system(excess, active)
             xs = -sym_solve(m, b)
             viol = self._violation(self._asym_rates(xs, active), excess)
-            done = viol <= _CONSISTENCY_TOL * scale[active]
+            # Self-consistent; or, where the iteration can no longer make progress in
+            # floating point (ill-conditioned states, e.g. a chain folded flat onto
+            # itself), consistent to a looser rounding bound.
+            done = (viol <= _CONSISTENCY_TOL * scale[active]) | (
+                stuck & (viol <= _STALLED_TOL * scale[active])
+            )
             out[:, active[done]] = xs[:, done]
             keep = ~done
             if not keep.any():
                 return out
-            active, xi, xs, viol = active[keep], xi[:, keep], xs[:, keep], viol[keep]
+            active, xi, xs, excess = active[keep], xi[:, keep], xs[:, keep], excess[:, keep]
             xi, stalled = self._line_search(xi, xs, m[:, keep], b[:, keep], active)
-            # No representable descent is left (ill-conditioned states, e.g. a chain folded
-            # flat onto itself): accept the pattern solution when it is consistent to rounding.
-            accept = stalled & (viol <= _STALLED_TOL * scale[active])
-            out[:, active[accept]] = xs[:, accept]
-            active, xi = active[~accept], xi[:, ~accept]
-            if active.size == 0:
-                return out
+            new_excess = self._excess(self._asym_rates(xi, active))
+            stuck = stalled | np.all(new_excess == excess, axis=0)
+            excess = new_excess
         raise RuntimeError(
             f"semismooth Newton did not converge for {active.size} state(s) in "
             f"{_NEWTON_MAX_ITER} iterations; use solver='enumerate'"

@@ -16,7 +16,10 @@ from finsler.dissipation import ENUMERATE_MAX
 
 
 def random_problem(rng, k, n_asym, m=2, n=50):
+    """k random channels, the first n_asym asymmetric; the last three resist each body axis,
+    so that the problem is well conditioned, as every physical body is."""
     t = rng.normal(size=(k, 3, n))
+    t[-3:] = np.eye(3)[:, :, None] + 0.1 * t[-3:]
     w = rng.normal(size=(k, m, n))
     forward = rng.uniform(0.2, 5.0, k)
     backward = forward.copy()
@@ -30,9 +33,9 @@ def gradient(diss, xi, shape_velocity):
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.integers(0, 2**32 - 1), st.integers(3, 9), st.data())
+@given(st.integers(0, 2**32 - 1), st.integers(3, 10), st.data())
 def test_minimiser_satisfies_force_balance_and_solvers_agree(seed, k, data):
-    n_asym = data.draw(st.integers(0, min(k, 6)))
+    n_asym = data.draw(st.integers(0, min(k - 3, 6)))
     rng = np.random.default_rng(seed)
     diss, ad = random_problem(rng, k, n_asym)
     results = {s: diss.minimize(ad, solver=s) for s in ("enumerate", "newton", "auto")}
