@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint bench clean
+.PHONY: demo paper test lint bench clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -17,6 +17,10 @@ $(STAMP): $(PY) pyproject.toml
 demo: $(STAMP)
 	$(PY) -m analysis.demo
 
+# The full three-link study (several minutes; `make demo` runs its --quick version).
+paper: $(STAMP)
+	$(PY) papers/three_link_scales/run.py
+
 lint: $(STAMP)
 	$(PY) -m ruff check .
 
@@ -24,7 +28,7 @@ test: lint
 	$(PY) -m pytest -q
 
 bench: $(STAMP)
-	$(PY) benchmarks/run.py
+	for f in benchmarks/bench_*.py; do $(PY) $$f || exit 1; done
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .ruff_cache
