@@ -15,8 +15,10 @@ a file, see :func:`record_runs`):
     1 while link ``i`` slides backward (rough), 0 while forward;
 ``motility/{x,y,theta}`` (one-joint systems)
     the static curves :math:`A^+` (red), :math:`A^-` (black) and :math:`A^\pm = A^+ - A^-`
-    (purple) over the swept range, with a point at :math:`(\alpha(t), A^{\pm}(\alpha(t)))`
-    on the branch in use (:math:`A^+` while :math:`\dot\alpha \ge 0`);
+    (purple) over the swept range, with a point at :math:`(\alpha(t), A(\alpha(t)))` on the
+    branch in use (:math:`A^+` while :math:`\dot\alpha \ge 0`). rerun's 2-D views keep a 1:1
+    aspect, so each component is drawn stretched by the factor in its labels
+    (``A+_x (×31.9)``: heights are 31.9 A);
 ``summary`` (static)
     a short text with the system, the run and the net displacement.
 """
@@ -42,7 +44,7 @@ from finsler import se2
 __all__ = ["RecordingError", "record_runs", "record_trajectory"]
 
 _SMOOTH, _ROUGH = (31, 119, 180), (140, 86, 75)
-_PLUS, _MINUS, _DIFF = (214, 39, 40), (20, 20, 20), (148, 103, 189)
+_PLUS, _MINUS, _DIFF, _AXIS = (214, 39, 40), (20, 20, 20), (148, 103, 189), (150, 150, 150)
 _COMPONENT_PATHS = ("x", "y", "theta")
 _NAME = re.compile(r"[A-Za-z0-9_-]+")
 
@@ -168,21 +170,25 @@ def _log_motility(rec, e, system, run, n_curve):
     plus, minus = motility(system, grid[:, None])
     now_plus, now_minus = motility(system, run.alpha)
     active = np.where(run.alpha_dot >= 0, now_plus, now_minus)
+    span = grid[-1] - grid[0]
     for c, name in enumerate(_COMPONENT_PATHS):
-        curves = [np.c_[grid, a[:, c]] for a in (plus, minus, plus - minus)]
+        values = np.stack([plus[:, c], minus[:, c], plus[:, c] - minus[:, c]])
+        peak = np.abs(values).max()
+        # rerun's 2-D views keep a 1:1 aspect: stretch A to half the alpha span, say by how much.
+        scale = 0.5 * span / peak if peak > 0 and span > 0 else 1.0
         rec.log(
             e(f"motility/{name}/curves"),
             rr.LineStrips2D(
-                curves,
-                colors=[_PLUS, _MINUS, _DIFF],
-                labels=[f"A+_{name}", f"A-_{name}", f"A±_{name}"],
+                [np.c_[grid, scale * v] for v in values] + [[[grid[0], 0.0], [grid[-1], 0.0]]],
+                colors=[_PLUS, _MINUS, _DIFF, _AXIS],
+                labels=[f"{k}_{name} (×{scale:.4g})" for k in ("A+", "A-", "A±")] + ["0"],
             ),
             static=True,
         )
         rec.send_columns(
             e(f"motility/{name}/current"),
             indexes=[rr.TimeColumn("t", duration=run.t)],
-            columns=rr.Points2D.columns(positions=np.c_[alpha, active[:, c]]),
+            columns=rr.Points2D.columns(positions=np.c_[alpha, scale * active[:, c]]),
         )
 
 

@@ -6,6 +6,7 @@ the length-weighted centre of the links, which for the ``com-mean`` body frame m
 logged body-frame pose.
 """
 
+import re
 import tempfile
 from pathlib import Path
 
@@ -135,14 +136,26 @@ def test_body_frame_and_path(scaled_run, recorded):
 
 
 def test_motility_point_is_the_branch_in_use(scaled_run, recorded):
-    """xi = A(alpha, sign alpha_dot) * alpha_dot, so the point's height is xi / alpha_dot."""
+    """xi = A(alpha, sign alpha_dot) * alpha_dot, so the point's height is xi / alpha_dot.
+
+    Heights are drawn stretched by the factor printed in the curve labels.
+    """
     _, traj = scaled_run
+    _, curves = recorded["/motility/x/curves"]
+    labels = curves.column("LineStrips2D:labels").to_pylist()[0]
+    assert labels[:3] == [labels[0].replace("A+", k) for k in ("A+", "A-", "A±")]
+    scale = float(re.fullmatch(r"A\+_x \(×(.+)\)", labels[0]).group(1))
     _, table = recorded["/motility/x/current"]
     points = np.array(table.column("Points2D:positions").to_pylist())[:, 0]
     np.testing.assert_allclose(points[:, 0], traj.alpha[:, 0], atol=1e-6)
     moving = np.abs(traj.alpha_dot[:, 0]) > 0.05
     slope = traj.body_velocity[moving, 0] / traj.alpha_dot[moving, 0]
-    np.testing.assert_allclose(points[moving, 1], slope, rtol=1e-5, atol=1e-8)
+    np.testing.assert_allclose(points[moving, 1] / scale, slope, rtol=1e-4, atol=1e-8)
+    # The stretched curves span half the swept alpha range (label factor is what was used).
+    strips = curves.column("LineStrips2D:strips").to_pylist()[0][:3]
+    heights = np.abs(np.concatenate([np.array(st)[:, 1] for st in strips]))
+    span = traj.alpha[:, 0].max() - traj.alpha[:, 0].min()
+    assert heights.max() == pytest.approx(0.5 * span, rel=1e-4)
 
 
 def test_periods_compose_with_the_net_displacement(scaled_run, tmp_path):
