@@ -103,6 +103,11 @@ class _Masked(AbstractLocomotor):
 _MASKS = ((1, 1, 1), (1, 0, 1), (1, 1, 0), (0, 1, 1))
 
 
+def _clean(x):
+    """Round-off (below 1e-12 in magnitude) as 0.0."""
+    return 0.0 if abs(x) < ROUNDOFF else float(x)
+
+
 def _e(x, spec=".1e"):
     """A number in ``spec``; round-off (below 1e-12 in magnitude) as ``0 (< 1e-12)``."""
     return "0 (< 1e-12)" if abs(x) < ROUNDOFF else format(x, spec)
@@ -606,10 +611,10 @@ def make_figures(out_dir, scaled, viscous):
         )
         for col, c in enumerate((0, 2)):
             plot_gait_area(
-                ax[row, col], ALPHA, diff, lo, hi, component=c, area=p.pre_exponential[c]
+                ax[row, col], ALPHA, diff, lo, hi, component=c, area=_clean(p.pre_exponential[c])
             )
             ax[row, col].set_title(
-                f"{name} sine gait, α ∈ [{lo:g}, {hi:g}]: exact Δ{'xθ'[col]} = {p.exact[c]:+.4g}"
+                f"{name} sine gait, α ∈ [{lo:g}, {hi:g}]: exact Δ{'xθ'[col]} = {_clean(p.exact[c]):+.4g}"
             )
     fig.suptitle(r"Fig. 4(a, b) — areas under $A^\pm$ predict the displacement")
     paths.append(_save(fig, out_dir / "fig4ab_area_prediction.png"))
