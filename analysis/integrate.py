@@ -8,7 +8,11 @@ switches (for ``m = 1`` also where :math:`\dot\alpha = 0`) and where the gait's 
    solution, and :math:`\dot\alpha` itself when ``m = 1``) and, in every sampling interval where
    their sign pattern changes, **locates** the switch as the first time a channel leaves the
    left pattern's cone: the earliest root of the signed rates :math:`\sigma_k r_k(t; s_L)`
-   computed on that cone (smooth in ``t``; Illinois regula falsi, to rounding in ``t``);
+   computed on that cone (smooth in ``t``; Illinois regula falsi, to rounding in ``t``).
+   Every located switch is then pinned by samples :math:`10^{-8}T` on either side, so a further
+   switch inside the same interval shows up as a new pattern change; and where a channel's
+   interpolating parabola dips toward zero between samples of one pattern (it may cross twice
+   unseen), the sampling is refined there;
 2. integrates each switch-free segment with the sixth-order Magnus method on three
    Gauss–Legendre nodes per step, :math:`g_{n+1} = g_n \exp\Omega_n`, using
    :func:`finsler.se2.exp`; step sizes are halved until the error estimate meets the tolerance
