@@ -127,7 +127,7 @@ def _motility(system, alpha=ALPHA):
 
 
 def displacement_table(system, gaits=TABLE_GAITS):
-    """Exact and predicted net displacement of sine gaits (amplitude, offset)."""
+    """Exact and predicted net displacement of sine gaits ``(kind, amplitude, offset)``."""
     rows = []
     for kind, amp, off in gaits:
         p = compare_prediction(system, SineGait(amp, offset=off), RTOL)
@@ -135,8 +135,8 @@ def displacement_table(system, gaits=TABLE_GAITS):
     return rows
 
 
-def _survey(system, n=60, alpha_max=3.0):
-    """Exact states on a grid of the four open quadrants of (alpha_dot, alpha)."""
+def _survey(n=60, alpha_max=3.0):
+    """States ``(alpha, alpha_dot)`` on a grid of the four open quadrants of (alpha_dot, alpha)."""
     a = np.linspace(-alpha_max, alpha_max, 2 * n)
     ad = np.linspace(-1.0, 1.0, 2 * n)
     A, AD = np.meshgrid(a, ad, indexing="ij")
@@ -265,7 +265,7 @@ def check_claims(scaled, viscous, rows):
     )
 
     # ---- Sec. 3: piecewise model
-    A, AD = _survey(scaled)
+    A, AD = _survey()
     lon_v = viscous.link_velocities(A, AD)[..., 0]  # [.., 2 links] longitudinal
     both_fwd = int(np.sum((lon_v[..., 0] > 0) & (lon_v[..., 1] > 0)))
     both_back = int(np.sum((lon_v[..., 0] < 0) & (lon_v[..., 1] < 0)))
