@@ -7,6 +7,8 @@ logged body-frame pose.
 """
 
 import re
+import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
@@ -267,3 +269,14 @@ def test_recorded_pose_after_k_periods_is_the_k_th_power(amplitude, offset, peri
     for _ in range(periods):
         power = se2.compose(power, traj.g[-1])
     np.testing.assert_allclose(origins[-1], power[:2], atol=1e-6)
+
+
+def test_viewer_loader_accepts_the_file(scaled_run, tmp_path):
+    """`rerun rrd verify`: the viewer's own loader reads and interprets every chunk."""
+    cli = Path(sys.executable).with_name("rerun")
+    if not cli.exists():
+        pytest.skip("rerun CLI not installed next to the interpreter")
+    system, traj = scaled_run
+    path = record_runs({"a": traj, "b": traj}, system, tmp_path / "v.rrd", periods=2)
+    done = subprocess.run([str(cli), "rrd", "verify", str(path)], capture_output=True, timeout=120)
+    assert done.returncode == 0, done.stderr.decode()
