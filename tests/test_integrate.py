@@ -200,6 +200,9 @@ def test_non_dissipative_locomotor_closed_form_area():
     gait = SineGait([0.7, 0.4], phase=[np.pi / 2, 0.0])
     g = net_displacement(system, gait)
     assert np.allclose(g, [system.c * np.pi * 0.7 * 0.4, 0.0, 0.0], atol=1e-13)
+    tr = trajectory(system, gait, n_samples=9)
+    assert tr.pattern.shape == (9, 0) and tr.switch_times.size == 0
+    assert np.allclose(tr.power, np.sum(tr.alpha_dot**2, axis=1))
 
 
 @FEW

@@ -30,8 +30,10 @@ def theta_area(lo, hi):
 
 
 def test_quadrants_of_drag_patterns():
-    # Sec. 3: Smooth-Rough (tail smooth, head rough) when closing... the paper's quadrant map:
-    # SR for (adot > 0, a > 0) and (adot < 0, a < 0), RS for the other two quadrants.
+    # Sec. 3's quadrant map: Smooth-Rough (first/tail link smooth, head rough) for
+    # (adot > 0, a > 0) and (adot < 0, a < 0), Rough-Smooth in the other two. These are the
+    # quadrants where |alpha| grows (opening), as in the paper's piecewise equation; its text
+    # calls them "closing" (the words disagree with the equation).
     for a in (-1.0, -0.3, 0.3, 1.0):
         for ad in (-1.0, 1.0):
             pattern = SYSTEM.drag_pattern([a], [ad])
@@ -65,7 +67,7 @@ def test_centred_gait_no_net_rotation_and_moves_forward():
         g = net_displacement(SYSTEM, SineGait(a))
         assert abs(g[2]) < 1e-11
         assert g[0] > 0
-        assert theta_area(-a, a) == 0.0 or abs(theta_area(-a, a)) < 1e-14
+        assert abs(theta_area(-a, a)) < 1e-14
 
 
 def test_offset_gait_turns_and_moves_forward():
