@@ -27,9 +27,12 @@ def main():
     """Run the paper reproductions; returns a process exit code."""
     out = ROOT / "out"
     out.mkdir(exist_ok=True)
-    return load_paper("scales_and_locomotion").main(
+    seed = load_paper("scales_and_locomotion").main(
         ["--recording", str(out / "scales_and_locomotion.rrd")]
     )
+    # The three-link study, coarse (out/three_link_scales/; `make paper` runs the full one).
+    three = load_paper("three_link_scales").main(["--quick"])
+    return max(seed, three)
 
 
 if __name__ == "__main__":
