@@ -23,6 +23,7 @@ from typing import final
 
 import numpy as np
 from matplotlib.figure import Figure
+from scipy.integrate import simpson
 
 from analysis import FourierGait, SineGait, WaypointGait, motility, net_displacement, trajectory
 from analysis.cost import gait_cost
@@ -354,6 +355,17 @@ def check_claims(scaled, viscous, rows):
         f"max |A⁺_θ(α) + A⁺_θ(−α)| = {_e(np.abs(plus[:, 2] + plus[::-1, 2]).max())}",
         "holds",
     )
+    switches = trajectory(scaled, CENTRED, n_samples=3).switch_times
+    add(
+        "Fig. 3(b)",
+        "the swimmer switches between the two motility functions when α̇ changes sign",
+        "drag-pattern switches located by the integrator on the centred gait α = sin t: t/π = "
+        + ", ".join(f"{t / np.pi:.6f}" for t in switches)
+        + " (and the period boundary t = 0). At t = π/2 and 3π/2 α̇ changes sign (A⁺ ↔ A⁻); at "
+        "t = π, α = 0 and the pattern changes SR ↔ RS within one branch, where A_SR = A_RS, so "
+        "the motility is continuous there",
+        "holds",
+    )
     rp, rm = _motility(scaled, RAMPS)
     rise_x = np.minimum(rp[:, 0], -rm[:, 0])  # heights of the right and left arrows per unit
     theta_v = np.sign(rp[:, 2]) == np.sign(-rm[:, 2])
@@ -394,6 +406,21 @@ def check_claims(scaled, viscous, rows):
     # ---- Sec. 4: A± and the prediction
     diff = plus - minus
     centred_rows = [r for r in rows if r.offset == 0.0]
+    quad_err = []
+    for gait in (CENTRED, OFFSET):
+        lo, hi = gait.offset[0] - gait.amplitude[0], gait.offset[0] + gait.amplitude[0]
+        grid = np.linspace(lo, hi, 2001)
+        p_, m_ = _motility(scaled, grid)
+        area = simpson(p_ - m_, x=grid, axis=0)
+        quad_err.append(np.abs(compare_prediction(scaled, gait, RTOL).pre_exponential - area).max())
+    add(
+        "Sec. 4",
+        "Δg′ = ∮ A dα = ∫_{Φ⁺} A⁺ dα + ∫_{Φ⁻} A⁻ dα = ∫_{α_min}^{α_max} (A⁺ − A⁻) dα",
+        "∫ ξ dt along the centred and offset sine gaits (time quadrature, switches located) "
+        "against Simpson's rule for ∫(A⁺ − A⁻) dα on 2001 points of α: largest difference "
+        + ("below 1e-10 (quadrature level)" if max(quad_err) < 1e-10 else f"{max(quad_err):.1e}"),
+        "holds" if max(quad_err) < 1e-10 else "does not hold",
+    )
     add(
         "Sec. 4",
         "A±_y is not shown because it is zero for all α",
