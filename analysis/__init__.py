@@ -1,5 +1,6 @@
 """Analyses of locomotor systems: connections, gaits, displacement, cost, optimal gaits, output."""
 
+from .conformance import ConformanceError, check_system
 from .cost import GaitCost, gait_cost
 from .gaits import AbstractGait, FourierGait, SineGait, WaypointGait
 from .height import FanGrid, HeightFunctions, fan_grid, first_harmonic, height_functions
@@ -10,9 +11,12 @@ from .optimal import OptimalGait, optimize_gait
 from .prediction import Prediction, compare_prediction, motility_integral, predicted_displacement
 from .recording import RecordingError, record_runs, record_trajectory
 from .serpenoid import SerpenoidGait
+from .sweep import SweepError, SweepTable  # sweep() itself: analysis.sweep.sweep
+from .sysplotter import export_mat, link_chain_from_sysplotter, read_connection
 
 __all__: list[str] = [
     "AbstractGait",
+    "ConformanceError",
     "FanGrid",
     "FourierGait",
     "GaitCost",
@@ -24,17 +28,22 @@ __all__: list[str] = [
     "RecordingError",
     "SerpenoidGait",
     "SineGait",
+    "SweepError",
+    "SweepTable",
     "Trajectory",
     "WaypointGait",
+    "check_system",
     "compare_prediction",
     "connection_fan",
     "even_part",
+    "export_mat",
     "fan_grid",
     "first_harmonic",
     "fit_fourier",
     "gait_cost",
     "gait_objective",
     "height_functions",
+    "link_chain_from_sysplotter",
     "local_optimize",
     "motility",
     "motility_difference",
@@ -43,6 +52,7 @@ __all__: list[str] = [
     "odd_part",
     "optimize_gait",
     "predicted_displacement",
+    "read_connection",
     "record_runs",
     "record_trajectory",
     "solve_gait",
