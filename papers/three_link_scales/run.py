@@ -240,11 +240,12 @@ def _plot_parts(hf):
     fig.colorbar(im, ax=axes[1], shrink=0.8)
     axes[1].set_title(r"even part: $\max_\phi E_x(\alpha, e_\phi)$", fontsize=9)
     axes[1].set_aspect("equal")
-    rel = hf.odd_residual[..., 0] / np.maximum(np.abs(hf.linear[..., 0, :]).max(axis=-1), 1e-300)
+    rel = hf.odd_residual[..., 0] / np.abs(hf.linear[..., 0, :]).max()
     im = axes[2].pcolormesh(a1, a2, rel.T, shading="auto", cmap="viridis")
     fig.colorbar(im, ax=axes[2], shrink=0.8)
     axes[2].set_title(
-        r"$\max_\phi |O_x - L_x e_\phi|\,/\,|L_x|$: odd part beyond a 1-form", fontsize=9
+        r"$\max_\phi |O_x - L_x e_\phi|\,/\,\max_\alpha |L_x|$: odd part beyond a 1-form",
+        fontsize=9,
     )
     axes[2].set_aspect("equal")
     for ax in axes:
