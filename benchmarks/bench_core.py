@@ -3,7 +3,7 @@
 Run: ``.venv/bin/python benchmarks/bench_core.py`` (about a minute). Every figure of
 issue 2 §5 is measured in this one run and printed side by side:
 
-1. ``scaled_two_link().body_velocity`` on 10^6 random states (best of 3);
+1. ``scaled_two_link().body_velocity`` on 10^6 random states (best of 5);
 2. the same system called once per state in a Python loop on a subsample, scaled up;
 3. ``np.linalg.solve`` on 10^6 stacked 3×3 systems (the floor of even a reversible swimmer);
 4. peak traced memory of (1) (``tracemalloc``; numpy reports its buffers to it);
@@ -128,11 +128,11 @@ def main():
     parser.add_argument("--loop-states", type=int, default=2000)
     parser.add_argument("--link-states", type=int, default=20000)
     parser.add_argument("--max-links", type=int, default=20)
-    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
     headline(args.states, args.loop_states, args.repeat)
     chunk_sizes(args.states // 4, args.repeat)
-    links(args.link_states, max(1, args.repeat - 1), args.max_links, enumerate_limit_ns=1e5)
+    links(args.link_states, max(1, args.repeat - 2), args.max_links, enumerate_limit_ns=1e5)
 
 
 if __name__ == "__main__":

@@ -90,7 +90,10 @@ def integrate_cycle(system, amplitude, offset, n_steps=4000):
 def test_scaled_only_two_patterns_one_per_quadrant():
     """Sec. 3.1: "Only half of the four combinations (Rough-Smooth and Smooth-Rough ...) occur";
     Smooth-Rough in the (alpha_dot > 0, alpha > 0) and (alpha_dot < 0, alpha < 0) quadrants,
-    Rough-Smooth in the other two."""
+    Rough-Smooth in the other two.
+
+    Holds. The paper's text calls the SR quadrants "closing"; they are opening (|alpha|
+    grows), as its own eq. (PiecewiseMotilityOne) says (SR for d|alpha|/dt >= 0)."""
     for sign in (1.0, -1.0):
         for magnitude in (1e-3, 1.0, 50.0):
             alpha_dot = np.full_like(ALPHA, sign * magnitude)
