@@ -217,14 +217,21 @@ def _segments(sw, gait, n_grid, extra_samples=()):
         n = max(3, int(np.ceil(n_grid * (b - a) / period)) + 1)
         inset = _INSET * (b - a)
         pieces.append(np.linspace(a + inset, b - inset, n))
-    samples = np.concatenate(pieces + [np.asarray(extra_samples, dtype=float)])
+    new_samples = np.concatenate(pieces + [np.asarray(extra_samples, dtype=float)])
     t_tol = 4 * np.finfo(float).eps * period
     delta = _PIN * period
     scale = None
+    samples, values = np.zeros(0), np.zeros((0, sw.n))
+    fresh = np.unique(new_samples)
     for _ in range(_MAX_ROUNDS):
-        samples = np.unique(samples)
+        # evaluate only the new samples; the sample set only grows
+        fresh = np.setdiff1d(fresh, samples)
+        if fresh.size:
+            samples = np.concatenate([samples, fresh])
+            values = np.concatenate([values, sw.exact(fresh)])
+            order = np.argsort(samples)
+            samples, values = samples[order], values[order]
         piece = np.searchsorted(breaks, samples, side="right") - 1
-        values = sw.exact(samples)
         if scale is None:
             scale = np.max(np.abs(values), axis=0)
         live = scale > 0
@@ -232,8 +239,9 @@ def _segments(sw, gait, n_grid, extra_samples=()):
         pats = (values < 0) & live
         t, p, pc = samples[determined], pats[determined], piece[determined]
         dips = _dips(t, _signed(values[determined], p)[:, live], p, pc, _DIP_MIN_WIDTH * period)
+        dips = np.setdiff1d(dips, samples)
         if dips.size:
-            samples = np.concatenate([samples, dips])
+            fresh = dips
             continue
         change = np.flatnonzero(np.any(p[1:] != p[:-1], axis=1) & (pc[1:] == pc[:-1]))
         if change.size == 0:
@@ -248,19 +256,14 @@ def _segments(sw, gait, n_grid, extra_samples=()):
             break
         loose = ~tight & ~bad
         before, after = switches - delta, switches + delta
-        grown = np.unique(
+        fresh = np.setdiff1d(
             np.concatenate(
-                [
-                    samples,
-                    before[loose & (before > lo)],
-                    after[loose & (after < hi)],
-                    0.5 * (lo + hi)[bad],
-                ]
-            )
+                [before[loose & (before > lo)], after[loose & (after < hi)], 0.5 * (lo + hi)[bad]]
+            ),
+            samples,
         )
-        if grown.size == samples.size:  # pins undetermined (switching values ~0 there)
+        if fresh.size == 0:  # pins undetermined (switching values ~0 there)
             break
-        samples = grown
     else:
         raise RuntimeError("could not separate the drag-pattern switches of this gait")
     edges = np.unique(np.concatenate([breaks, switches]))
