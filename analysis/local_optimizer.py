@@ -98,10 +98,6 @@ class _Sampler:
     period: float
     n_samples: int
 
-    @property
-    def n_params(self):
-        return self.dim * (2 * self.n_harmonics + 1)
-
     def basis(self):
         w = 2 * np.pi / self.period
         t = self.period * (np.arange(self.n_samples) + 0.5) / self.n_samples
