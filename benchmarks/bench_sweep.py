@@ -1,0 +1,70 @@
+"""Sweep throughput on each executor: in-process, a process pool, a loopback Dask cluster.
+
+The swept analysis is the exact net displacement of a sine gait on a two-link chain,
+``analysis.net_displacement`` (a few ms per point), over a 4 x 10 grid of
+drag_bw_ratio x amplitude. Reports best-of-3 wall time and checks that every executor
+returns the in-process table. Run: ``.venv/bin/python benchmarks/bench_sweep.py``.
+"""
+
+import concurrent.futures
+import os
+import time
+
+import numpy as np
+
+from analysis import SineGait, net_displacement
+from analysis.sweep import sweep
+from analysis.sysplotter import link_chain_from_sysplotter
+
+GRID = {"drag_bw_ratio": [1.0, 2.0, 4.0, 8.0], "amplitude": np.linspace(0.2, 2.0, 10).tolist()}
+
+
+def point(drag_bw_ratio, amplitude):
+    system = link_chain_from_sysplotter([1, 1], drag_bw_ratio=drag_bw_ratio)
+    return {"dx": float(net_displacement(system, SineGait(amplitude))[0])}
+
+
+def best_of(n, run):
+    times, table = [], None
+    for _ in range(n):
+        t0 = time.perf_counter()
+        table = run()
+        times.append(time.perf_counter() - t0)
+    return min(times), table
+
+
+def main():
+    import distributed
+
+    n_points = len(GRID["drag_bw_ratio"]) * len(GRID["amplitude"])
+    print(f"{n_points} points; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    ref_time, ref = best_of(3, lambda: sweep(point, GRID, progress=False))
+    rows = [("in-process", ref_time)]
+    with concurrent.futures.ProcessPoolExecutor(2) as pool:
+        sweep(point, GRID, executor=pool, progress=False)  # warm the workers
+        t, table = best_of(3, lambda: sweep(point, GRID, executor=pool, progress=False))
+        assert table == ref
+        rows.append(("ProcessPoolExecutor(2)", t))
+    with (
+        distributed.LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        executor = client.get_executor()
+        sweep(point, GRID, executor=executor, progress=False)
+        t, table = best_of(3, lambda: sweep(point, GRID, executor=executor, progress=False))
+        assert table == ref
+        rows.append(("Dask LocalCluster (2 processes, loopback)", t))
+    print("| executor | wall time [s] | ms per point |")
+    print("|---|---:|---:|")
+    for name, t in rows:
+        print(f"| {name} | {t:.3f} | {1e3 * t / n_points:.1f} |")
+
+
+if __name__ == "__main__":
+    main()
