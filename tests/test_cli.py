@@ -4,13 +4,19 @@ Reference values come from the library calls the commands wrap (a different code
 argument parsing, config files, printing) and from the sysplotter parameter mapping.
 """
 
+import contextlib
+import io
 import json
+import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from analysis.cli import main, sweep_point
 from analysis.config import ConfigError, gait_from_spec, system_from_spec
@@ -237,3 +243,64 @@ def test_bad_files(tmp_path):
         from analysis.config import load_config
 
         load_config(tmp_path / "x.yaml")
+
+
+TOKENS = [
+    "scaled_two_link",
+    "purcell",
+    "nosuch",
+    "x.toml",
+    "--amplitude",
+    "--phase",
+    "--period",
+    "--offset",
+    "--range",
+    "--points",
+    "--at",
+    "--param",
+    "amplitude=1",
+    "amplitude=0.5:1:2",
+    "drag_bw_ratio=0",
+    "n_links=1",
+    "phase_lag=",
+    "=",
+    "--measure",
+    "cost",
+    "--rrd",
+    "out.txt",
+    "--csv",
+    "/nonexistent/dir/x.csv",
+    "--plot",
+    "--json",
+    "-1",
+    "0",
+    "1",
+    "2",
+    "nan",
+    "inf",
+    "abc",
+]
+
+
+@settings(max_examples=60, deadline=None, database=None, derandomize=True)
+@given(
+    st.sampled_from(["connection", "gait", "sweep"]), st.lists(st.sampled_from(TOKENS), max_size=6)
+)
+def test_fuzzed_command_lines_never_trace_back(command, tokens):
+    """Random command lines: exit 0, or 1/2 with a one-line `finsler: error:`, never a traceback."""
+    err, here = io.StringIO(), os.getcwd()
+    with tempfile.TemporaryDirectory() as work:
+        os.chdir(work)  # files named by the tokens land here
+        try:
+            with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+                code = main([command, *tokens])
+        except SystemExit as exc:  # argparse: usage + one error line, status 2
+            assert exc.code in (0, 2)
+            return
+        finally:
+            os.chdir(here)
+    text = err.getvalue()
+    assert "Traceback" not in text and "internal error" not in text, text
+    assert code in (0, 1, 2)
+    if code:
+        assert text.splitlines()[-1].startswith("finsler: error: "), text
