@@ -4,7 +4,15 @@ from .conformance import ConformanceError, check_system
 from .cost import GaitCost, gait_cost
 from .gaits import AbstractGait, FourierGait, SineGait, WaypointGait
 from .height import FanGrid, HeightFunctions, fan_grid, first_harmonic, height_functions
-from .integrate import GaitSolution, Trajectory, net_displacement, solve_gait, trajectory
+from .integrate import (
+    GaitSolution,
+    ReferenceRun,
+    Trajectory,
+    net_displacement,
+    reference_displacement,
+    solve_gait,
+    trajectory,
+)
 from .local_optimizer import LocalOptimum, fit_fourier, gait_objective, local_optimize
 from .motility import connection_fan, even_part, motility, motility_difference, odd_part
 from .optimal import OptimalGait, optimize_gait
@@ -25,6 +33,7 @@ __all__: list[str] = [
     "LocalOptimum",
     "OptimalGait",
     "Prediction",
+    "ReferenceRun",
     "RecordingError",
     "SerpenoidGait",
     "SineGait",
@@ -52,6 +61,7 @@ __all__: list[str] = [
     "odd_part",
     "optimize_gait",
     "predicted_displacement",
+    "reference_displacement",
     "read_connection",
     "record_runs",
     "record_trajectory",

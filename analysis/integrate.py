@@ -32,11 +32,19 @@ from dataclasses import dataclass
 import numpy as np
 
 from finsler import AbstractDissipativeLocomotor, AbstractLocomotor, se2
-from finsler._validation import as_positive_scalar
+from finsler._validation import as_float_array, as_positive_scalar
 
 from .gaits import check_gait
 
-__all__ = ["GaitSolution", "Trajectory", "net_displacement", "solve_gait", "trajectory"]
+__all__ = [
+    "GaitSolution",
+    "ReferenceRun",
+    "Trajectory",
+    "net_displacement",
+    "reference_displacement",
+    "solve_gait",
+    "trajectory",
+]
 
 # Gauss-Legendre nodes and weights on [0, 1] (order 6).
 _SQ15 = np.sqrt(15.0)
@@ -577,3 +585,64 @@ def trajectory(system, gait, n_samples=401, rtol=1e-10) -> Trajectory:
         xi, power = system.body_velocity(alpha, alpha_dot), system.power(alpha, alpha_dot)
         pattern = np.zeros((n_samples, 0), dtype=bool)
     return Trajectory(t, g, alpha, alpha_dot, xi, pattern, power, sol.switch_times)
+
+
+@dataclass(frozen=True)
+class ReferenceRun:
+    """Result of :func:`reference_displacement`.
+
+    Attributes
+    ----------
+    displacement : ndarray, shape=[3]
+    n_evaluations : int
+        Right-hand-side evaluations (one body velocity each).
+    """
+
+    displacement: np.ndarray
+    n_evaluations: int
+
+
+def reference_displacement(
+    system, gait, restarts=(), rtol=1e-12, atol=1e-15, method="DOP853", until=None
+) -> ReferenceRun:
+    r"""Brute-force check: a generic ODE solver on the world-frame state, no switch handling.
+
+    Integrates :math:`(\dot x, \dot y, \dot\theta) = (R(\theta) v, \omega)` with
+    :func:`scipy.integrate.solve_ivp`, one body velocity per call, restarted at ``restarts``
+    (e.g. switch times known in closed form). Independent of the Magnus integrator and of the
+    switch search of :func:`solve_gait`; slow, for tests and benchmarks.
+
+    Parameters
+    ----------
+    system : AbstractLocomotor
+    gait : AbstractGait
+    restarts : array_like
+        Times in ``[0, T]`` at which to restart the solver.
+    rtol, atol : float
+        Passed to ``solve_ivp``.
+    method : str
+        A ``solve_ivp`` method.
+    until : float, optional
+        End time (default: the period), giving the pose :math:`g(t)` instead.
+    """
+    from scipy.integrate import solve_ivp
+
+    _check_system(system)
+    check_gait(system, gait)
+    end = gait.period if until is None else as_positive_scalar(until, "until")
+    inner = as_float_array(restarts, "restarts").ravel()
+    if np.any((inner < 0) | (inner > end)):
+        raise ValueError(f"restarts must lie in [0, {end}]")
+    breaks = np.unique(np.concatenate([[0.0, end], inner]))
+
+    def rhs(t, y):
+        alpha, alpha_dot = gait.state(np.array([t]))
+        xi = system.body_velocity(alpha, alpha_dot)[0]
+        c, s = np.cos(y[2]), np.sin(y[2])
+        return [c * xi[0] - s * xi[1], s * xi[0] + c * xi[1], xi[2]]
+
+    y, n_evaluations = np.zeros(3), 0
+    for a, b in zip(breaks[:-1], breaks[1:], strict=True):
+        run = solve_ivp(rhs, (a, b), y, method=method, rtol=rtol, atol=atol)
+        y, n_evaluations = run.y[:, -1], n_evaluations + run.nfev
+    return ReferenceRun(y, n_evaluations)

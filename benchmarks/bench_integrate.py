@@ -10,28 +10,9 @@ i.e. t = k*pi/2), and checked against itself at rtol 1e-12.
 import time
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
-from analysis import SineGait, net_displacement
+from analysis import SineGait, net_displacement, reference_displacement
 from systems import scaled_two_link
-
-
-def rhs(system, gait):
-    def f(t, y):
-        a, ad = gait.state(np.array([t]))
-        xi = system.body_velocity(a, ad)[0]
-        c, s = np.cos(y[2]), np.sin(y[2])
-        return [c * xi[0] - s * xi[1], s * xi[0] + c * xi[1], xi[2]]
-
-    return f
-
-
-def dop853(system, gait, breaks, rtol, atol):
-    y, nfev = np.zeros(3), 0
-    for a, b in zip(breaks[:-1], breaks[1:], strict=True):
-        sol = solve_ivp(rhs(system, gait), (a, b), y, method="DOP853", rtol=rtol, atol=atol)
-        y, nfev = sol.y[:, -1], nfev + sol.nfev
-    return y, nfev
 
 
 def count_states(system, gait):
@@ -64,17 +45,18 @@ def best_time(fn, repeat):
 def main():
     system, gait = scaled_two_link(), SineGait(1.0)
     switches = np.arange(5) * np.pi / 2
-    ref, _ = dop853(system, gait, switches, 1e-13, 1e-16)
-    ref12, _ = dop853(system, gait, switches, 1e-12, 1e-15)
+    ref = reference_displacement(system, gait, switches, rtol=1e-13, atol=1e-16).displacement
+    ref12 = reference_displacement(system, gait, switches, rtol=1e-12, atol=1e-15).displacement
     scale = np.linalg.norm(ref)
     print(
         f"reference g(T) = {ref}  (self-check vs rtol 1e-12: {np.linalg.norm(ref - ref12) / scale:.1e})"
     )
 
     t_ours, ours = best_time(lambda: net_displacement(system, gait, rtol=1e-10), 10)
-    t_sp, (sp, nfev) = best_time(
-        lambda: dop853(system, gait, np.array([0.0, gait.period]), 1e-10, 1e-12), 3
+    t_sp, run = best_time(
+        lambda: reference_displacement(system, gait, (), rtol=1e-10, atol=1e-12), 3
     )
+    sp, nfev = run.displacement, run.n_evaluations
     counts = count_states(scaled_two_link(), gait)
     rows = [
         (

@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
-from scipy.integrate import solve_ivp
 
 from analysis import (
     AbstractGait,
@@ -14,6 +13,7 @@ from analysis import (
     SineGait,
     WaypointGait,
     net_displacement,
+    reference_displacement,
     solve_gait,
     trajectory,
 )
@@ -31,25 +31,9 @@ MIRROR = np.array([1.0, -1.0, -1.0])  # reflection across the body x-axis acting
 FEW = settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
-def _rhs(system, gait):
-    """World-frame ODE for the full state (x, y, theta), one body velocity per call."""
-
-    def f(t, y):
-        a, ad = gait.state(np.array([t]))
-        xi = system.body_velocity(a, ad)[0]
-        c, s = np.cos(y[2]), np.sin(y[2])
-        return [c * xi[0] - s * xi[1], s * xi[0] + c * xi[1], xi[2]]
-
-    return f
-
-
 def reference_on_pieces(system, gait, breaks, rtol=1e-13):
     """DOP853 on the full state, restarted at switch times known in closed form."""
-    y = np.zeros(3)
-    f = _rhs(system, gait)
-    for a, b in zip(breaks[:-1], breaks[1:], strict=True):
-        y = solve_ivp(f, (a, b), y, method="DOP853", rtol=rtol, atol=1e-15).y[:, -1]
-    return y
+    return reference_displacement(system, gait, breaks, rtol=rtol).displacement
 
 
 def rk4_fixed(system, gait, n_steps):
@@ -340,7 +324,8 @@ def test_trajectory_consistent_with_net_displacement():
 def test_trajectory_poses_against_dop853():
     system, gait = scaled_two_link(), SineGait(1.0)
     tr = trajectory(system, gait, n_samples=9)  # t = k*pi/4
-    ref = reference_on_pieces(system, gait, [0.0, np.pi / 4, np.pi / 2])
+    ref = reference_displacement(system, gait, [np.pi / 4], rtol=1e-13, until=np.pi / 2)
+    ref = ref.displacement
     assert np.allclose(tr.g[2], ref, atol=1e-11)
 
 
