@@ -134,6 +134,8 @@ def _cmd_connection(args):
         _connection_1d(system, axis, args)
     elif m == 2:
         _connection_fan(system, args)
+        if args.grid_plot:
+            _fan_grid(system, axis, args.grid_plot)
     else:
         raise _UsageError(f"connection tables and plots need m = 1 or 2; this system has m={m}")
     return 0
@@ -188,6 +190,18 @@ def _connection_fan(system, args):
             fig.suptitle(f"connection fan at alpha = {_vector(at)} (dashed: cone boundaries)")
 
         _figure(args.plot, draw)
+
+
+def _fan_grid(system, axis, path):
+    from analysis.height import fan_grid, plot_fan_maps
+
+    grid = np.stack(np.meshgrid(axis, axis, indexing="ij"), axis=-1)
+    fan = fan_grid(system, grid)
+    counts = fan.n_sectors
+    print(f"cones per shape on the {axis.size}x{axis.size} grid: {counts.min()} to {counts.max()}")
+    fig = plot_fan_maps(fan, axis, axis, title=repr(system))
+    fig.savefig(path, dpi=110)
+    print(f"wrote {path}")
 
 
 # ---------------------------------------------------------------------- gait
@@ -451,7 +465,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--points", type=int, default=31, help="grid points per joint (default 31)")
     p.add_argument("--at", type=float, nargs="+", help="shape of the fan (two joints), default 0 0")
     p.add_argument("--csv", help="write the one-joint table to this CSV file")
-    p.add_argument("--plot", help="write a figure (PNG)")
+    p.add_argument("--plot", help="write a figure (PNG): A+/A- curves, or the fan at --at")
+    p.add_argument("--grid-plot", help="two joints: write maps of the fan over the grid (PNG)")
     p.add_argument("--mat", help="export the grid to a sysplotter-style .mat file")
     p.set_defaults(run=_cmd_connection)
 

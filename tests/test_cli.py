@@ -119,6 +119,12 @@ def test_connection_fan_and_mat(tmp_path, capsys):
     )
     assert code == 0 and "6 cone(s)" in out and mat.exists()
     assert out.count("pattern ") == 6
+    grid_png = tmp_path / "grid.png"
+    code, out, _ = run(
+        capsys, "connection", "scaled_three_link", "--points", "5", "--grid-plot", str(grid_png)
+    )
+    assert code == 0 and grid_png.stat().st_size > 1000
+    assert "cones per shape on the 5x5 grid: 1 to 6" in out  # 1 cone at alpha = 0
 
 
 def test_sweep_table_and_csv(tmp_path, capsys):
