@@ -7,7 +7,9 @@ Over one period, with the dissipated power :math:`P(\alpha, \dot\alpha)` and the
           \qquad E \ge \ell^2 / T,
 
 with equality for constant power. Both are integrated with the same switch-located
-Gauss–Legendre rule as the displacement (:func:`~analysis.solve_gait`). Because :math:`F` is
+Gauss–Legendre rule as the displacement (:func:`~analysis.solve_gait`); the step control
+watches the displacement only, and on the test gaits the energy and length agree with a run at
+``rtol=1e-13`` to better than 1e-11 relative at the default ``rtol=1e-10``. Because :math:`F` is
 not reversible in general, the reversed gait can cost differently; :func:`gait_cost` reports both.
 """
 
