@@ -49,9 +49,10 @@ def main():
     grids = [int(a) for a in sys.argv[1:]] or [32, 48, 64, 96, 128]
     print(f"load average {os.getloadavg()[0]:.1f}")
     print(
-        "| system | grid | sample [s] | ccw [s] | cw [s] | total [s] | solves | bound | extracted (1st order) | gap |"
+        "| system | grid | sample [s] | relaxation, both orientations [s] | total [s] | solves "
+        "| bound | extracted (1st order) | gap |"
     )
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for name, factory in (("purcell", purcell), ("scaled_three_link", scaled_three_link)):
         for n in grids:
             ts, tr, tt, steps, bound, best, gap = run(factory(), n)

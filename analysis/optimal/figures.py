@@ -54,10 +54,15 @@ def plot_optimal_gait(result: OptimalGait, path, title: str = ""):
     axes[0].set_title(
         f"extracted ({result.orientation}): first order {result.first_order_value:.4g}"
     )
-    im = axes[1].imshow(result.u.T, origin="lower", extent=ext, cmap="viridis", vmin=0, vmax=1)
-    fig.colorbar(im, ax=axes[1], shrink=0.8, label="u")
+    top = max(float(result.u.max()), 1e-300)
+    im = axes[1].imshow(
+        result.u.T / top, origin="lower", extent=ext, cmap="viridis", vmin=0, vmax=1
+    )
+    fig.colorbar(im, ax=axes[1], shrink=0.8, label=f"u / max u  (max u = {top:.3g})")
     axes[1].set_title(f"relaxed u; bound {result.bound:.4g}, gap {100 * result.gap:.2f}%")
-    axes[2].imshow(result.u.T, origin="lower", extent=ext, cmap="Greys", vmin=0, vmax=2, alpha=0.6)
+    axes[2].imshow(
+        result.u.T / top, origin="lower", extent=ext, cmap="Greys", vmin=0, vmax=2, alpha=0.6
+    )
     for ax in axes[:3]:
         c = _curve(result.gait)
         ax.plot(
@@ -81,8 +86,10 @@ def plot_optimal_gait(result: OptimalGait, path, title: str = ""):
     axes[2].set_title("extracted and refined loop")
     for orient, marker in (("ccw", "o-"), ("cw", "s--")):
         steps = [h for h in result.history if h.orientation == orient]
-        if steps:
+        if steps and result.objective == "efficiency":
             axes[3].plot([h.lam for h in steps], marker, label=f"lambda_k ({orient})")
+        elif steps:
+            axes[3].plot([h.phi for h in steps], marker, label=f"relaxed optimum ({orient})")
     axes[3].axhline(result.bound, color="k", lw=0.8, label="bound")
     axes[3].axhline(
         result.first_order_value, color="tab:orange", lw=0.8, label="extracted (1st order)"

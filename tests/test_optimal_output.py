@@ -1,0 +1,34 @@
+"""Figures and the rerun log of an optimisation are written (smoke, on a coarse grid)."""
+
+import pytest
+
+from analysis.optimal import optimize_gait
+from analysis.optimal.figures import plot_optimal_gait
+from analysis.optimal.recording import record_optimisation
+from systems import purcell, scaled_two_link
+
+pytestmark = pytest.mark.slow  # about 10 s on the shared 2 cores: optimisation + 3-period motion
+
+
+@pytest.fixture(scope="module")
+def result():
+    return optimize_gait(purcell(), "efficiency", joint_limit=2.0, grid=16, refine_iterations=1)
+
+
+def test_figure_and_recordings_are_written(result, tmp_path):
+    png = tmp_path / "opt.png"
+    plot_optimal_gait(result, png, title="purcell")
+    assert png.stat().st_size > 10_000
+    files = record_optimisation(result, purcell(), tmp_path / "opt.rrd", tmp_path / "motion.rrd")
+    assert [f.name for f in files] == ["opt.rrd", "motion.rrd"]
+    assert all(f.stat().st_size > 1_000 for f in files)
+
+
+def test_output_rejects_1d_results_and_bad_paths(result, tmp_path):
+    one_d = optimize_gait(scaled_two_link(), "displacement", grid=64)
+    with pytest.raises(ValueError, match="2-D result"):
+        plot_optimal_gait(one_d, tmp_path / "x.png")
+    with pytest.raises(ValueError, match="2-D result"):
+        record_optimisation(one_d, scaled_two_link(), tmp_path / "x.rrd")
+    with pytest.raises(ValueError, match=".rrd"):
+        record_optimisation(result, purcell(), tmp_path / "x.txt")
