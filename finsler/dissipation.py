@@ -299,11 +299,11 @@ class _Problem:
         self.n_asym = asym.size
         low = np.minimum(forward, backward)
         # Base normal equations M_b xi + b_b = 0 of every channel at its smaller coefficient.
-        root = np.sqrt(low)
-        u = t * root[:, None, None]
-        s = wr * root[:, None]
-        self.m_base = np.stack([np.einsum("kn,kn->n", u[:, i], u[:, j]) for i, j in SYM_INDEX])
-        self.b_base = np.einsum("kin,kn->in", u, s)
+        ct = t * low[:, None, None]
+        self.m_base = np.empty((6,) + t.shape[2:])
+        for q, (i, j) in enumerate(SYM_INDEX):
+            np.einsum("kn,kn->n", ct[:, i], t[:, j], out=self.m_base[q])
+        self.b_base = np.einsum("kin,kn->in", ct, wr)
         self.p_base = sym_inverse(self.m_base)
         self.x_base = sym_matvec(self.p_base, self.b_base)  # base solution is -x_base
         self.ta, self.wa = t[asym], wr[asym]
