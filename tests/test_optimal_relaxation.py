@@ -175,3 +175,32 @@ def test_feasible_ratio_is_below_the_bound(system_factory):
         for rad in (0.5, 0.9, 1.4):
             u = (X**2 + Y**2 <= rad**2).astype(float)
             assert feasible_ratio(data, u, orientation) <= bound + 1e-9
+
+
+@pytest.mark.parametrize("system_factory", [purcell, scaled_three_link])
+@pytest.mark.parametrize("orientation", ["ccw", "cw"])
+def test_kkt_conditions_from_the_duals(system_factory, orientation):
+    """KKT on the cvxpy solution, from the duals y of the decomposition constraints:
+    dual feasibility h(a - lambda F)_ck <= y_c . tau_k, complementary slackness on mu, the
+    box conditions on the reduced gradient rho = Gy^T y1 - Gx^T y2 of u, and strong duality
+    (the dual objective sum max(rho, 0) equals the primal value). With dual feasibility, that
+    dual objective bounds every feasible (u, mu), independently of the primal solution."""
+    data = sample_relaxation_data(system_factory(), ShapeGrid(2, 2.0, 14))
+    lam = float(data.stroke_ratio.max()) + 0.03
+    relax = GridRelaxation(data, orientation)
+    sol = relax.solve(lam)
+    y1, y2 = relax.problem.constraints[0].dual_value, relax.problem.constraints[1].dual_value
+    tau = data.directions if orientation == "ccw" else -data.directions
+    h = data.grid.spacing
+    r = h * (data.a - lam * data.F) - (y1[:, None] * tau[:, 0] + y2[:, None] * tau[:, 1])
+    scale = h * np.abs(data.a).max()
+    assert r.max() <= 1e-7 * scale
+    assert np.abs(sol.mu * r).max() <= 1e-7 * scale
+    gx, gy = _difference_maps(data.grid.n)
+    rho = gy.T @ y1 - gx.T @ y2
+    ui = sol.u[1:-1, 1:-1].ravel()
+    assert np.all(rho[ui > 1 - 1e-6] >= -1e-4 * scale)
+    assert np.all(rho[ui < 1e-6] <= 1e-4 * scale)
+    interior = (ui > 1e-4) & (ui < 1 - 1e-4)
+    assert np.all(np.abs(rho[interior]) <= 1e-4 * scale)
+    assert np.maximum(rho, 0).sum() == pytest.approx(sol.value, abs=1e-6 * max(1.0, sol.value))
