@@ -7,8 +7,6 @@ from analysis.optimal.figures import plot_optimal_gait
 from analysis.optimal.recording import record_optimisation
 from systems import purcell, scaled_two_link
 
-pytestmark = pytest.mark.slow  # about 10 s on the shared 2 cores: optimisation + 3-period motion
-
 
 @pytest.fixture(scope="module")
 def result():
