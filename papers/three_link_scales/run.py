@@ -205,7 +205,7 @@ def height_section(cfg, out):
     ]
     # O(α, e) = A(α, e) − E(α, e) = N + L e − E.
     odd = hs.line_density - hs.even + np.einsum("...ij,kj->...ki", hs.linear, _unit(hs.directions))
-    odd_scale = np.max(np.abs(odd))
+    odd_max = np.abs(odd).max(axis=(0, 1, 2))  # per body component
     return {
         "scaled": hs,
         "purcell": hp,
@@ -216,7 +216,9 @@ def height_section(cfg, out):
         ),
         "max_even_x": float(np.abs(hs.even[..., 0]).max()),
         "max_mean_line_x": float(np.abs(hs.mean_line_density[..., 0]).max()),
-        "odd_residual_rel": float(hs.odd_residual.max() / odd_scale),
+        "odd_max": odd_max,
+        "even_max": np.abs(hs.even).max(axis=(0, 1, 2)),
+        "odd_residual_rel": hs.odd_residual.max(axis=(0, 1)) / odd_max,
         "purcell_line_max": float(np.abs(hp.line_density).max()),
         "figures": figs,
     }
@@ -458,7 +460,18 @@ def write_results(path, cfg, fan, heights, asym, optimal, check, taylor, seconds
         f"| max abs DA_x = dL_x + [L₁, L₂]_x | {heights['max_total_x'][0]:.4g} | {heights['max_total_x'][1]:.4g} |",
         f"| max abs even part E_x (unit tangent) | {heights['max_even_x']:.4g} | 0 |",
         f"| max abs mean line density N̄_x | {heights['max_mean_line_x']:.4g} | {heights['purcell_line_max']:.1e} |",
-        f"| odd part beyond a 1-form, max abs(O − Lτ) / max abs(O) | {heights['odd_residual_rel']:.3g} | 0 |",
+        "",
+        "Per body component (x, y, θ), scaled swimmer, unit tangents:",
+        "",
+        "| component | max abs O | max abs E | odd part beyond a 1-form: max abs(O − Lτ) / max abs O |",
+        "|---|---|---|---|",
+    ]
+    L += [
+        f"| {c} | {heights['odd_max'][i]:.4g} | {heights['even_max'][i]:.4g} | "
+        f"{heights['odd_residual_rel'][i]:.3g} |"
+        for i, c in enumerate(("x", "y", "θ"))
+    ]
+    L += [
         "",
         "## 4. Asymmetry of the Finsler metric",
         "",
@@ -576,9 +589,17 @@ def check_claims(cfg, fan, heights, asym, optimal, check, taylor):
     claims.append(
         (
             "Height functions: the odd part of the scaled connection is a 1-form (so dA of the odd part is defined)",
-            f"it is not exactly: max abs(O − Lτ)/max abs(O) = {heights['odd_residual_rel']:.3g}; the "
-            "height dL uses its first harmonic L, the rest goes to the line density N",
-            "partly: approximate",
+            "not for x: max abs(O − Lτ)/max abs(O) = "
+            + ", ".join(
+                f"{c} {heights['odd_residual_rel'][k]:.2f}" for k, c in enumerate(("x", "y", "θ"))
+            )
+            + f"; in x the even part (max {heights['even_max'][0]:.3g}) is "
+            f"{heights['even_max'][0] / heights['odd_max'][0]:.1f}× the odd part. The height dL "
+            "uses the first harmonic L; the rest of O goes to the line density N",
+            "; ".join(
+                f"{c}: {'holds' if r < 1e-9 else 'approximately (< 10 %)' if r < 0.1 else 'no'}"
+                for c, r in zip(("x", "y", "θ"), heights["odd_residual_rel"], strict=True)
+            ),
         )
     )
     claims.append(
