@@ -22,6 +22,11 @@ from systems import LinkChain, purcell, scaled_three_link, scaled_two_link
         ({"objective": "displacement"}, "unbounded"),
         ({"objective": "efficiency", "max_length": 1.0}, "max_length is a budget"),
         ({"objective": "efficiency", "grid": 10.5}, "integer"),
+        ({"objective": "efficiency", "n_directions": 12}, "multiple of 8"),
+        ({"objective": "efficiency", "n_harmonics": 0}, "n_harmonics"),
+        ({"objective": "efficiency", "refine_iterations": 2.5}, "refine_iterations"),
+        ({"objective": "efficiency", "refine": "yes"}, "refine must be a bool"),
+        ({"objective": "efficiency", "max_length": -1.0}, "max_length"),
     ],
 )
 def test_bad_input_2d(kwargs, match):

@@ -8,6 +8,8 @@ r"""``optimize_gait``: globally optimal gaits with a certified gap (issue 4, MAT
 
 from __future__ import annotations
 
+import numpy as np
+
 from analysis.gaits import SineGait
 from analysis.local_optimizer import fit_fourier
 from finsler import AbstractDissipativeLocomotor
@@ -105,6 +107,11 @@ def optimize_gait(
     min_area = _nonneg(min_area, "min_area")
     if max_length is not None:
         max_length = as_positive_scalar(max_length, "max_length")
+    if not isinstance(refine, bool):
+        raise TypeError(f"refine must be a bool, got {type(refine).__name__}")
+    for name, value in (("n_harmonics", n_harmonics), ("refine_iterations", refine_iterations)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
     if m == 1:
         if min_area or max_length is not None:
             raise ValueError("min_area and max_length apply to 2-D shape spaces; use min_amplitude")

@@ -52,7 +52,10 @@ class OptimalGait:
         or ``(lambda, phi)`` pairs of the 1-D Dinkelbach iteration.
     grid : ShapeGrid
     orientation_bounds : dict
-        Bound of each orientation (2-D).
+        Upper bound of each orientation (2-D). For efficiency the less promising orientation
+        is only certified not to beat the other (one solve at the other's bound), so its entry
+        can be that bound rather than its own optimum (see
+        :func:`~analysis.optimal.relaxation.solve_orientations`).
     u : ndarray or None, shape=[n, n]
         Relaxed indicator of the winning orientation (2-D).
     refinement : Refinement or None
