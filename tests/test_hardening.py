@@ -42,7 +42,9 @@ from systems import (
     scaled_two_link,
 )
 
-COUNTS = collections.Counter()
+COUNTS = collections.Counter(
+    {"states": 0, "state_nonfinite_or_negative": 0, "bad_inputs": 0, "bad_input_failures": 0}
+)
 N_STATES = 10**6
 
 
@@ -80,42 +82,16 @@ def _states(m, n, rng):
     return alpha, alpha_dot
 
 
-def _solve_all(system, alpha, alpha_dot):
-    """Solve all states; a batch that raises is split 16-way until the culprits are found.
-
-    (A raising batch is expensive, Newton's full iteration budget, so few splits are better.)
-    """
-    n = alpha.shape[0]
-    xi, power = np.full((n, 3), np.nan), np.full(n, np.nan)
-    raised, pending = [], [(0, n)]
-    while pending:
-        lo, hi = pending.pop()
-        try:
-            solved = system.solve(alpha[lo:hi], alpha_dot[lo:hi])
-        except RuntimeError:
-            if hi - lo == 1:
-                raised.append(lo)
-            else:
-                edges = np.unique(np.linspace(lo, hi, 17).astype(int))
-                pending += list(zip(edges[:-1], edges[1:], strict=True))
-            continue
-        xi[lo:hi], power[lo:hi] = solved.body_velocity, solved.power
-    return xi, power, np.array(sorted(raised), dtype=int)
-
-
-@pytest.mark.slow
 @pytest.mark.parametrize("name", list(SYSTEMS))
 def test_random_valid_states_are_finite(name):
     system = SYSTEMS[name]
     m = system.shape_dim
     n = N_STATES // len(SYSTEMS)
     alpha, alpha_dot = _states(m, n, np.random.default_rng(zlib.crc32(name.encode())))
-    xi, power, raised = _solve_all(system, alpha, alpha_dot)
     COUNTS["states"] += n
-    COUNTS["state_exceptions"] += raised.size
-    ok = np.ones(n, dtype=bool)
-    ok[raised] = False
-    bad = ok & (~np.isfinite(xi).all(axis=1) | ~np.isfinite(power) | (power < 0))
+    solved = system.solve(alpha, alpha_dot)  # an exception fails the test
+    xi, power = solved.body_velocity, solved.power
+    bad = ~np.isfinite(xi).all(axis=1) | ~np.isfinite(power) | (power < 0)
     COUNTS["state_nonfinite_or_negative"] += int(bad.sum())
     assert not bad.any(), f"{bad.sum()} bad states, e.g. {alpha[bad][:3]}, {alpha_dot[bad][:3]}"
     still = np.all(alpha_dot == 0, axis=1)
@@ -127,15 +103,6 @@ def test_random_valid_states_are_finite(name):
         np.testing.assert_allclose(
             system.body_velocity(alpha[idx], c * alpha_dot[idx]) / c, base, rtol=1e-8, atol=1e-12
         )
-    if raised.size:
-        # Known core limitation, reported to the lead: semismooth Newton (chains with more
-        # than 4 links) does not converge when every joint is within ~1e-7 of +-pi (the
-        # chain folded flat onto itself); solver="enumerate" gives the answer there.
-        folded = np.all(np.abs(np.abs(alpha[raised]) - np.pi) < 1e-6, axis=1)
-        assert folded.all(), f"Newton failed at unfolded states {alpha[raised][~folded][:3]}"
-        ref = system.solve(alpha[raised], alpha_dot[raised], solver="enumerate").body_velocity
-        assert np.isfinite(ref).all()
-        pytest.xfail(f"core: Newton raised at {raised.size} fully folded states of {n}")
 
 
 def test_folded_shape_is_continuous():
@@ -289,21 +256,11 @@ ENTRY_POINTS = [
     ),
     ("RiemannianMetric", "tensor", lambda v: RiemannianMetric(v, 2), NON_NUMERIC),
 ]
-# Found by this test, reported to the lead (core files are not ours to edit).
-KNOWN_CORE_BUGS = {
-    ("connection.cone_map", "pattern"): "core: np.asarray(pattern) unguarded, ragged input",
-    ("ChannelDissipation", "forward"): "core: non-numeric coefficients not named",
-}
 
 
 @pytest.mark.parametrize(
     ("entry", "name", "call", "values"),
-    [
-        pytest.param(*entry, marks=pytest.mark.xfail(reason=KNOWN_CORE_BUGS[entry[:2]]))
-        if entry[:2] in KNOWN_CORE_BUGS
-        else entry
-        for entry in ENTRY_POINTS
-    ],
+    ENTRY_POINTS,
     ids=[f"{e}-{n}" for e, n, _, _ in ENTRY_POINTS],
 )
 def test_invalid_input_names_the_argument(entry, name, call, values):
