@@ -20,7 +20,7 @@ from .prediction import Prediction, compare_prediction, motility_integral, predi
 from .recording import RecordingError, record_runs, record_trajectory
 from .serpenoid import SerpenoidGait
 from .sweep import SweepError, SweepTable  # sweep() itself: analysis.sweep.sweep
-from .sysplotter import export_mat, link_chain_from_sysplotter, read_connection
+from .sysplotter import export_mat, link_chain_from_sysplotter, read_connection, read_system
 
 __all__: list[str] = [
     "AbstractGait",
@@ -63,6 +63,7 @@ __all__: list[str] = [
     "predicted_displacement",
     "reference_displacement",
     "read_connection",
+    "read_system",
     "record_runs",
     "record_trajectory",
     "solve_gait",

@@ -60,6 +60,7 @@ __all__ = [
     "link_chain_from_sysplotter",
     "metric_struct",
     "read_connection",
+    "read_system",
     "sysplotter_parameters",
 ]
 
@@ -355,6 +356,58 @@ def export_mat(path, system, axes, gait=None, metric_axes=None, trajectory=None,
     return path
 
 
+def _load_s(path):
+    try:
+        data = scipy.io.loadmat(Path(path), squeeze_me=False, struct_as_record=False)
+    except (OSError, ValueError, scipy.io.matlab.MatReadError) as exc:
+        raise ValueError(f"path {str(path)!r} is not a readable .mat file ({exc})") from None
+    if "s" not in data:
+        raise ValueError(f"path {str(path)!r} has no sysplotter struct s")
+    return data["s"][0, 0]
+
+
+def _field(struct, name, default=None):
+    """A scalar, string or vector field of a loaded MATLAB struct (``default`` if absent)."""
+    if name not in struct._fieldnames:
+        return default
+    value = getattr(struct, name)
+    if isinstance(value, np.ndarray) and value.dtype.kind in "US":
+        return str(value.item()) if value.size else default
+    value = np.asarray(value, dtype=float).ravel()
+    return float(value[0]) if value.size == 1 else value
+
+
+def read_system(path) -> LinkChain:
+    """The :class:`~systems.LinkChain` of a sysplotter ``.mat`` (``s.geometry``, ``s.physics``).
+
+    Reads ``linklengths``, ``length`` (default 1) and ``baseframe`` (default ``"com-mean"``)
+    from ``s.geometry`` and ``drag_coefficient`` (default 1), ``drag_ratio`` (required) and
+    ``drag_bw_ratio`` (default 1) from ``s.physics``, as :func:`link_chain_from_sysplotter`.
+    """
+    s = _load_s(path)
+    try:
+        geometry, physics = s.geometry[0, 0], s.physics[0, 0]
+    except (AttributeError, IndexError):
+        raise ValueError(f"path {str(path)!r} has no s.geometry and s.physics structs") from None
+    kind = _field(geometry, "type")
+    if kind is not None and kind != "n-link chain":
+        raise ValueError(f"s.geometry.type must be 'n-link chain', got {kind!r}")
+    linklengths = _field(geometry, "linklengths")
+    if linklengths is None or "drag_ratio" not in physics._fieldnames:
+        raise ValueError("s.geometry.linklengths and s.physics.drag_ratio are required")
+    baseframe = _field(geometry, "baseframe", "com-mean")
+    if isinstance(baseframe, float) and baseframe.is_integer():
+        baseframe = int(baseframe)
+    return link_chain_from_sysplotter(
+        linklengths,
+        drag_coefficient=_field(physics, "drag_coefficient", 1.0),
+        drag_ratio=_field(physics, "drag_ratio"),
+        drag_bw_ratio=_field(physics, "drag_bw_ratio", 1.0),
+        baseframe=baseframe,
+        length=_field(geometry, "length", 1.0),
+    )
+
+
 def read_connection(path):
     r"""Read a connection grid from a sysplotter-style ``.mat`` (ours or sysplotter's).
 
@@ -367,15 +420,11 @@ def read_connection(path):
         The ``ndgrid`` arrays, one per shape variable.
     A : ndarray, shape=[*grid, 3, m]
     """
+    s = _load_s(path)
     try:
-        data = scipy.io.loadmat(Path(path), squeeze_me=False, struct_as_record=False)
-    except (OSError, ValueError, scipy.io.matlab.MatReadError) as exc:
-        raise ValueError(f"path {str(path)!r} is not a readable .mat file ({exc})") from None
-    try:
-        s = data["s"][0, 0]
         grid_cell = s.grid[0, 0].eval
         avec = s.vecfield[0, 0].eval[0, 0].content[0, 0].Avec
-    except (KeyError, AttributeError, IndexError):
+    except (AttributeError, IndexError):
         raise ValueError(
             f"path {str(path)!r} has no s.grid.eval and s.vecfield.eval.content.Avec"
         ) from None

@@ -18,6 +18,7 @@ from analysis.sysplotter import (
     link_chain_from_sysplotter,
     metric_struct,
     read_connection,
+    read_system,
     sysplotter_parameters,
 )
 from systems import LinkChain, ScaledDrag, ViscousDrag, purcell, scaled_three_link
@@ -192,5 +193,32 @@ def test_export_and_read_errors(tmp_path):
     with pytest.raises(ValueError, match="path"):
         read_connection(bad)
     scipy.io.savemat(tmp_path / "other.mat", {"q": np.eye(2)})
-    with pytest.raises(ValueError, match=r"s.grid.eval"):
+    with pytest.raises(ValueError, match="no sysplotter struct s"):
         read_connection(tmp_path / "other.mat")
+    scipy.io.savemat(tmp_path / "nogrid.mat", {"s": {"q": np.eye(2)}})
+    with pytest.raises(ValueError, match=r"s.grid.eval"):
+        read_connection(tmp_path / "nogrid.mat")
+
+
+def test_read_system_round_trip_and_sysplotter_struct(tmp_path):
+    for chain in (
+        scaled_three_link("tail"),
+        purcell(2),
+        LinkChain([0.2, 0.5, 0.3], ScaledDrag(1.5, 3, 4)),
+    ):
+        path = export_mat(tmp_path / "rt.mat", chain, [np.linspace(-1, 1, 3)] * chain.shape_dim)
+        assert repr(read_system(path)) == repr(chain)
+    # A struct as a sysplotter system file writes it (1-based numeric baseframe).
+    s = {
+        "geometry": {"type": "n-link chain", "linklengths": [1.0, 1.0, 1.0], "baseframe": 2.0},
+        "physics": {"drag_coefficient": 1.0, "drag_ratio": 2.0, "drag_bw_ratio": 4.0},
+    }
+    scipy.io.savemat(tmp_path / "sysf.mat", {"s": s})
+    assert repr(read_system(tmp_path / "sysf.mat")) == repr(scaled_three_link(frame=1))
+    s["geometry"]["type"] = "curvature basis"
+    scipy.io.savemat(tmp_path / "curv.mat", {"s": s})
+    with pytest.raises(ValueError, match="n-link chain"):
+        read_system(tmp_path / "curv.mat")
+    scipy.io.savemat(tmp_path / "none.mat", {"s": {"grid": 1.0}})
+    with pytest.raises(ValueError, match="s.geometry and s.physics"):
+        read_system(tmp_path / "none.mat")
