@@ -1,6 +1,7 @@
 """Speed and gap of the 2-D optimal-gait relaxation over grid sizes.
 
-    .venv/bin/python benchmarks/bench_optimal.py [n ...]      (default 32 48 64 96 128)
+    .venv/bin/python benchmarks/bench_optimal.py [--directions J] [n ...]
+    (default 16 directions, grids 32 48 64 96 128)
 
 For each grid: sampling the integrands, the Dinkelbach re-solves of both orientations
 (Clarabel; problem built once per orientation with cvxpy Parameters), and the first-order gap
@@ -25,9 +26,9 @@ from analysis.optimal import (
 from systems import purcell, scaled_three_link
 
 
-def run(system, n, limit=2.0):
+def run(system, n, directions=16, limit=2.0):
     t0 = time.perf_counter()
-    data = sample_relaxation_data(system, ShapeGrid(2, limit, n))
+    data = sample_relaxation_data(system, ShapeGrid(2, limit, n), directions)
     t_sample = time.perf_counter() - t0
     t1 = time.perf_counter()
     bounds, solutions, hist = solve_orientations(data, "efficiency")
@@ -46,8 +47,12 @@ def run(system, n, limit=2.0):
 
 
 def main():
-    grids = [int(a) for a in sys.argv[1:]] or [32, 48, 64, 96, 128]
-    print(f"load average {os.getloadavg()[0]:.1f}")
+    args = sys.argv[1:]
+    directions = 16
+    if args[:1] == ["--directions"]:
+        directions, args = int(args[1]), args[2:]
+    grids = [int(a) for a in args] or [32, 48, 64, 96, 128]
+    print(f"load average {os.getloadavg()[0]:.1f}, {directions} directions")
     print(
         "| system | grid | sample [s] | relaxation, both orientations [s] | total [s] | solves "
         "| bound | extracted (1st order) | gap |"
@@ -55,7 +60,7 @@ def main():
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for name, factory in (("purcell", purcell), ("scaled_three_link", scaled_three_link)):
         for n in grids:
-            ts, tr, tt, steps, bound, best, gap = run(factory(), n)
+            ts, tr, tt, steps, bound, best, gap = run(factory(), n, directions)
             print(
                 f"| {name} | {n}² | {ts:.2f} | {tr:.2f} | {tt:.2f} | {steps} "
                 f"| {bound:.5f} | {best:.5f} | {100 * gap:.2f}% |",

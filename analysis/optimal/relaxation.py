@@ -26,6 +26,16 @@ programme whose optimum is an upper bound on every grid gait. A retraced stroke
 the even part is positive the displacement objective is unbounded (zig-zags add even-part
 displacement without end) unless the Finsler length is budgeted.
 
+What the bound certifies. The LP optimum bounds the first-order objective of every gait
+*representable on the grid* (every ``u``, with the corrected direction samples, see
+:func:`sample_relaxation_data`). Against continuous gaits it also carries the grid's
+discretisation error (forward differences of a staircase overestimate lengths between the
+grid directions; the integrands are sampled at the corners): measured with 32 directions
+(correction margin ≈ 0.5%) on Purcell's swimmer the bound is 1.1%, 0.5%, 0.26% *below* the
+best extracted loop at 32², 48², 64²; with the default 16 directions the ≈ 2% length
+margin covers it (positive gaps, BENCHMARKS.md). The displacement objective of a reversible
+system has no such margin (the linear part is exact), and shows gaps of −0.1% to −0.2%.
+
 Each problem is built once per orientation with :class:`cvxpy.Parameter` ``lambda``, the
 minimum area and the length budget, and re-solved (Dinkelbach) with Clarabel.
 """

@@ -39,7 +39,9 @@ class OptimalGait:
         Objective of :attr:`gait` under the first-order model the relaxation optimises.
     bound : float
         The relaxation's upper bound on the first-order objective over gaits on the grid
-        (1-D: the exact optimum over intervals).
+        (1-D: the exact optimum over intervals). Against continuous gaits it carries the grid's
+        discretisation error (see :mod:`analysis.optimal.relaxation`), so a small negative
+        :attr:`gap` is possible.
     gap : float
         ``(bound - first_order_value) / |bound|``.
     orientation : str
