@@ -44,6 +44,7 @@ sysplotter's ``sysf_*_calc.mat`` and ``create_grids``/``evaluate_*`` names:
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -338,6 +339,7 @@ def export_mat(path, system, axes, gait=None, metric_axes=None, trajectory=None,
     Path
         The file written.
     """
+    path = _check_path(path)
     s = connection_struct(system, axes)
     metric = metric_struct(system, axes if metric_axes is None else metric_axes)
     s["grid"].update(metric["grid"])
@@ -351,14 +353,20 @@ def export_mat(path, system, axes, gait=None, metric_axes=None, trajectory=None,
     data = {"s": s}
     if gait is not None:
         data["p"] = gait_struct(gait, n_samples, trajectory)
-    path = Path(path)
     scipy.io.savemat(path, data, oned_as="column", do_compression=True)
     return path
 
 
+def _check_path(path) -> Path:
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"path must be a str or os.PathLike, got {type(path).__name__}")
+    return Path(path)
+
+
 def _load_s(path):
+    path = _check_path(path)
     try:
-        data = scipy.io.loadmat(Path(path), squeeze_me=False, struct_as_record=False)
+        data = scipy.io.loadmat(path, squeeze_me=False, struct_as_record=False)
     except (OSError, ValueError, scipy.io.matlab.MatReadError) as exc:
         raise ValueError(f"path {str(path)!r} is not a readable .mat file ({exc})") from None
     if "s" not in data:

@@ -29,9 +29,16 @@ from hypothesis import strategies as st
 
 import analysis
 from analysis import SineGait, WaypointGait
+from analysis.config import gait_from_spec, system_from_spec
 from analysis.conformance import check_system
 from analysis.sweep import sweep
-from analysis.sysplotter import connection_struct, link_chain_from_sysplotter
+from analysis.sysplotter import (
+    connection_struct,
+    export_mat,
+    link_chain_from_sysplotter,
+    read_connection,
+    read_system,
+)
 from finsler import ChannelDissipation, RiemannianMetric, se2
 from systems import (
     LinkChain,
@@ -150,11 +157,13 @@ BAD_LENGTHS = st.one_of(  # link lengths: any N >= 2 positive finite numbers are
     ),
     st.lists(st.floats(max_value=0.0), min_size=2, max_size=5),
 )
+BAD_PATH = st.sampled_from([None, 3, 2.5, b"raw", ["a.mat"], object()])
 BAD_SYSTEM = st.sampled_from([None, "scaled_two_link", 3, SineGait(1.0), object()])
 BAD_GAIT = st.sampled_from([None, "sine", 1.0, scaled_two_link(), SineGait([1.0, 1.0])])
 
 S2, S3 = scaled_two_link(), scaled_three_link()
 G1 = SineGait(1.0)
+RUN = analysis.trajectory(S2, G1, n_samples=9)
 
 # (entry point, argument it must name, strategy of invalid values for that argument)
 ENTRY_POINTS = [
@@ -255,6 +264,36 @@ ENTRY_POINTS = [
         BAD_POSITIVE,
     ),
     ("RiemannianMetric", "tensor", lambda v: RiemannianMetric(v, 2), NON_NUMERIC),
+    ("export_mat", "path", lambda v: export_mat(v, S2, [np.arange(3.0)]), BAD_PATH),
+    ("read_system", "path", read_system, BAD_PATH),
+    ("read_connection", "path", read_connection, BAD_PATH),
+    ("record_trajectory", "path", lambda v: analysis.record_trajectory(RUN, S2, v), BAD_PATH),
+    ("optimize_gait", "objective", lambda v: analysis.optimize_gait(S2, v), NON_NUMERIC),
+    (
+        "optimize_gait",
+        "joint_limit",
+        lambda v: analysis.optimize_gait(S2, "efficiency", v),
+        BAD_POSITIVE.filter(lambda v: v is not None),
+    ),
+    ("fan_grid", "alpha", lambda v: analysis.fan_grid(S3, v), _bad_array(2)),
+    (
+        "height_functions",
+        "alpha1",
+        lambda v: analysis.height_functions(S3, v, [0.0, 1.0]),
+        NON_NUMERIC,
+    ),
+    ("SerpenoidGait", "n_joints", lambda v: analysis.SerpenoidGait(v, 0.2, 1.0, 1.0), BAD_POSITIVE),
+    (
+        "local_optimize",
+        "gait",
+        lambda v: analysis.local_optimize(S3, v, "efficiency"),
+        st.sampled_from([None, "sine", 1.0, S2, G1]),
+    ),
+    ("FourierGait", "offset", lambda v: analysis.FourierGait(v, [[1.0]], [[0.0]]), NON_NUMERIC),
+    ("solve_gait", "rtol", lambda v: analysis.solve_gait(S2, G1, v), BAD_POSITIVE),
+    ("check_system", "n_states", lambda v: check_system(S2, n_states=v), BAD_POSITIVE),
+    ("system_from_spec", "system", system_from_spec, NON_NUMERIC_NOT_NONE),
+    ("gait_from_spec", "gait", lambda v: gait_from_spec(v, 1), NON_NUMERIC_NOT_NONE),
 ]
 
 
