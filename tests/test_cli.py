@@ -155,6 +155,14 @@ def test_paper_lists_folders(capsys):
     assert code == 0 and "scales_and_locomotion" in out
 
 
+@pytest.mark.slow
+def test_paper_passes_options_to_run_py():
+    out = subprocess.run(
+        [FINSLER, "paper", "three_link_scales", "--", "--help"], capture_output=True, text=True
+    )
+    assert out.returncode == 0 and "--quick" in out.stdout
+
+
 @pytest.mark.parametrize(
     ("argv", "needle"),
     [
