@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contourpy
 import numpy as np
+from matplotlib.path import Path as MplPath
 from scipy import optimize
 
 from analysis.gaits import FourierGait, WaypointGait
@@ -39,8 +40,51 @@ def resample_closed(points, n_points: int):
     return out
 
 
+def _oriented_boundaries(lines, grid, orientation, n_points):
+    """Boundary loops of a level set, each oriented so the set lies on the gait's left (ccw).
+
+    Nesting parity decides: a loop inside an odd number of others bounds a hole.
+    """
+    loops = [
+        ln for ln in lines if ln.shape[0] >= 4 and abs(_signed_area(ln)) >= 2 * grid.spacing**2
+    ]
+    paths = [MplPath(ln) for ln in loops]
+    out = []
+    for i, ln in enumerate(loops):
+        depth = sum(paths[j].contains_point(ln[0]) for j in range(len(loops)) if j != i)
+        pts = resample_closed(ln, n_points)
+        ccw = (depth % 2 == 0) == (orientation == "ccw")
+        if (_signed_area(pts) > 0) != ccw:
+            pts = pts[::-1]
+        out.append(pts)
+    return sorted(out, key=lambda p: -abs(_signed_area(p)))
+
+
+def _bridged(loops):
+    """One closed path through all loops: excursions out of the largest and back (straight)."""
+    main = loops[0][:-1]
+    visits = {}
+    for other in loops[1:]:
+        d = np.linalg.norm(main[:, None, :] - other[None, :-1, :], axis=-1)
+        j, i = np.unravel_index(np.argmin(d), d.shape)
+        ring = np.roll(other[:-1], -i, axis=0)
+        visits.setdefault(j, []).append(np.vstack([ring, ring[:1]]))
+    seq = []
+    for j, p in enumerate(main):
+        seq.append(p[None])
+        for ring in visits.get(j, []):
+            seq.extend([ring, p[None]])
+    seq.append(main[:1])
+    return np.vstack(seq)
+
+
 def level_set_loops(u, grid: ShapeGrid, orientation: str, levels=LEVELS, n_points: int = 96):
-    r"""Closed boundaries of :math:`\{u/\max u \ge \theta\}` as gaits of the given orientation.
+    r"""Closed gaits along the boundary of :math:`\{u/\max u \ge \theta\}`, in the given orientation.
+
+    For each level: the largest boundary loop alone, and, when the set has several boundary
+    loops (several components, or holes), one path through all of them (each oriented with
+    the set on its left for ``"ccw"``, joined by straight out-and-back bridges from the
+    largest). The bridges are retraced, so to first order they add only even-part motion.
 
     Parameters
     ----------
@@ -56,7 +100,7 @@ def level_set_loops(u, grid: ShapeGrid, orientation: str, levels=LEVELS, n_point
     Returns
     -------
     list of (float, WaypointGait)
-        ``(level, gait)``, the largest loop of every level that has one.
+        ``(level, gait)`` candidates.
     """
     top = float(np.max(u))
     if top <= 0:
@@ -65,16 +109,12 @@ def level_set_loops(u, grid: ShapeGrid, orientation: str, levels=LEVELS, n_point
     gen = contourpy.contour_generator(c, c, u.T / top, line_type="Separate")
     out = []
     for level in levels:
-        loops = [ln for ln in gen.lines(level) if ln.shape[0] >= 4]
+        loops = _oriented_boundaries(gen.lines(level), grid, orientation, n_points)
         if not loops:
             continue
-        best = max(loops, key=lambda ln: abs(_signed_area(ln)))
-        if abs(_signed_area(best)) < (0.5 * grid.spacing) ** 2:
-            continue
-        pts = resample_closed(best, n_points)
-        if (_signed_area(pts) > 0) != (orientation == "ccw"):
-            pts = pts[::-1]
-        out.append((level, WaypointGait(pts)))
+        out.append((level, WaypointGait(loops[0])))
+        if len(loops) > 1:
+            out.append((level, WaypointGait(_bridged(loops))))
     return out
 
 

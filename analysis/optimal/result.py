@@ -100,5 +100,10 @@ class OptimalGait:
 
     @property
     def refinement_gain(self) -> float:
-        """Exact objective gained by the refinement (0 without one)."""
+        """Exact objective gained by the refinement over :attr:`gait` (0 without one).
+
+        Negative when the Fourier family of the refinement cannot represent the extracted
+        path well (a bridged multi-loop path, a loop with corners): the refinement starts
+        from the Fourier fit, not from the extracted gait itself.
+        """
         return self.refined_value - self.value
