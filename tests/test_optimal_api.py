@@ -107,3 +107,16 @@ def test_exact_objective_matches_gait_cost():
     assert exact_objective(scaled_three_link(), g, "efficiency") == pytest.approx(
         gait_cost(scaled_three_link(), g).efficiency, rel=1e-8
     )
+
+
+def test_min_area_gives_a_loop_enclosing_it():
+    """With min_area the extracted gait is a loop enclosing at least that area (no stroke);
+    the bound still covers it (strokes remain in the relaxation)."""
+    from analysis.optimal import signed_area
+
+    r = optimize_gait(
+        scaled_three_link(), "efficiency", joint_limit=2.0, grid=20, min_area=0.8, refine=False
+    )
+    assert r.orientation in ("ccw", "cw") and not r.degenerate
+    assert abs(signed_area(r.gait.points[:-1])) >= 0.8
+    assert r.first_order_value <= r.bound

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from analysis.optimal import ShapeGrid, level_set_loops, resample_closed
-from analysis.optimal.extract import _signed_area
+from analysis.optimal.extract import signed_area
 
 
 def _field(grid, inside):
@@ -24,7 +24,7 @@ def test_disc_level_set_is_a_circle_of_the_right_orientation(orientation):
     grid = ShapeGrid(2, 2.0, 64)
     u = _field(grid, lambda x, y: x**2 + y**2 <= 1.0)
     loops = level_set_loops(u, grid, orientation, levels=(0.2, 0.5, 0.8))
-    areas = [_signed_area(gait.points[:-1]) for _, gait in loops]
+    areas = [signed_area(gait.points[:-1]) for _, gait in loops]
     assert len(areas) == 3
     assert abs(areas[1]) == pytest.approx(np.pi, rel=0.02)
     assert abs(areas[0]) > abs(areas[1]) > abs(areas[2])
@@ -40,8 +40,8 @@ def test_annulus_gives_one_path_with_the_annulus_area():
     loops = level_set_loops(u, grid, "ccw", levels=(0.5,))
     assert len(loops) == 2  # the outer loop alone, and the bridged path
     outer, bridged = (g.points for _, g in loops)
-    assert _signed_area(outer[:-1]) == pytest.approx(np.pi * 1.5**2, rel=0.03)
-    assert _signed_area(bridged[:-1]) == pytest.approx(np.pi * (1.5**2 - 0.6**2), rel=0.03)
+    assert signed_area(outer[:-1]) == pytest.approx(np.pi * 1.5**2, rel=0.03)
+    assert signed_area(bridged[:-1]) == pytest.approx(np.pi * (1.5**2 - 0.6**2), rel=0.03)
     assert np.array_equal(bridged[0], bridged[-1])
 
 

@@ -6,7 +6,7 @@
 exact dynamics (:mod:`.refine`) and the result (:mod:`.result`).
 """
 
-from .extract import best_stroke, level_set_loops, resample_closed, stroke_gait
+from .extract import best_stroke, level_set_loops, resample_closed, signed_area, stroke_gait
 from .interval import IntervalOptimum, best_ratio_run, max_sum_run, optimize_interval
 from .optimize import DEFAULT_GRID, first_order_objective, optimize_gait
 from .problem import OBJECTIVES, ShapeGrid, first_order_integrals, interval_integrands
@@ -52,6 +52,7 @@ __all__ = [
     "relative_gap",
     "resample_closed",
     "sample_relaxation_data",
+    "signed_area",
     "solve_orientations",
     "stroke_gait",
 ]

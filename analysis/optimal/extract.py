@@ -17,13 +17,14 @@ from analysis.gaits import FourierGait, WaypointGait
 
 from .problem import ShapeGrid, first_order_integrals
 
-__all__ = ["best_stroke", "level_set_loops", "resample_closed", "stroke_gait"]
+__all__ = ["best_stroke", "level_set_loops", "resample_closed", "signed_area", "stroke_gait"]
 
 #: Thresholds tried on ``u / max(u)``.
 LEVELS = (0.2, 0.35, 0.5, 0.65, 0.8)
 
 
-def _signed_area(points):
+def signed_area(points):
+    """Shoelace area of a polygon ``[k, 2]`` (positive when counter-clockwise)."""
     x, y = points[:, 0], points[:, 1]
     return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
 
@@ -45,19 +46,17 @@ def _oriented_boundaries(lines, grid, orientation, n_points):
 
     Nesting parity decides: a loop inside an odd number of others bounds a hole.
     """
-    loops = [
-        ln for ln in lines if ln.shape[0] >= 4 and abs(_signed_area(ln)) >= 2 * grid.spacing**2
-    ]
+    loops = [ln for ln in lines if ln.shape[0] >= 4 and abs(signed_area(ln)) >= 2 * grid.spacing**2]
     paths = [MplPath(ln) for ln in loops]
     out = []
     for i, ln in enumerate(loops):
         depth = sum(paths[j].contains_point(ln[0]) for j in range(len(loops)) if j != i)
         pts = resample_closed(ln, n_points)
         ccw = (depth % 2 == 0) == (orientation == "ccw")
-        if (_signed_area(pts) > 0) != ccw:
+        if (signed_area(pts) > 0) != ccw:
             pts = pts[::-1]
         out.append(pts)
-    return sorted(out, key=lambda p: -abs(_signed_area(p)))
+    return sorted(out, key=lambda p: -abs(signed_area(p)))
 
 
 def _bridged(loops):

@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from analysis.gaits import SineGait
+from analysis.gaits import SineGait, WaypointGait
 from analysis.local_optimizer import fit_fourier
 from finsler import AbstractDissipativeLocomotor
 from finsler._validation import as_positive_scalar
 
-from .extract import best_stroke, level_set_loops
+from .extract import best_stroke, level_set_loops, signed_area
 from .interval import optimize_interval
 from .problem import ShapeGrid, check_limit, check_objective, first_order_integrals
 from .refine import exact_objective, refine_gait
@@ -69,7 +69,10 @@ def optimize_gait(
     min_amplitude : float
         1-D only: smallest half-width of the swept interval.
     min_area : float
-        2-D only: smallest shape-space area enclosed by the loop (relaxed: :math:`h^2\sum u`).
+        2-D only: smallest shape-space area enclosed by the loop (relaxed: :math:`h^2\sum u`);
+        only loops enclosing it are extracted (no strokes). The relaxation still admits
+        retraced strokes next to the area, so for a non-reversible system the bound stays
+        at least the best stroke's efficiency.
     max_length : float, optional
         2-D displacement only: Finsler-length budget. Required for a non-reversible system,
         whose first-order displacement is unbounded over closed curves (retraced zig-zags add
@@ -173,7 +176,7 @@ def _shrink_to_budget(system, gait, max_length):
             return gait
         pts = gait.points
         centre = pts[:-1].mean(axis=0)
-        gait = type(gait)(centre + (pts - centre) * (0.98 * max_length / ell), gait.period)
+        gait = WaypointGait(centre + (pts - centre) * (0.98 * max_length / ell), gait.period)
     return gait
 
 
@@ -193,15 +196,20 @@ def _optimize_2d(
         for _, loop in level_set_loops(sol.u, grid, orientation):
             if max_length is not None:
                 loop = _shrink_to_budget(system, loop, max_length)
+            if abs(signed_area(loop.points[:-1])) < min_area:
+                continue
             candidates.append((first_order_objective(system, loop, objective), orientation, loop))
     limit_value = float("nan")
-    if objective == "efficiency" or not data.reversible:
+    if min_area == 0 and (objective == "efficiency" or not data.reversible):
         stroke = best_stroke(system, data, max_length)
         candidates.append((first_order_objective(system, stroke, objective), "stroke", stroke))
         if objective == "efficiency":
             limit_value = candidates[-1][0]
     if not candidates:
-        raise RuntimeError("no level set of the relaxed solution gave a closed loop")
+        raise RuntimeError(
+            "no level set of the relaxed solution gave a closed loop"
+            + (f" enclosing min_area={min_area}" if min_area else "")
+        )
     fo, orientation, gait = max(candidates, key=lambda c: c[0])
     bound = max(bounds.values())
     best_orientation = orientation if orientation in solutions else max(bounds, key=bounds.get)
