@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 from analysis.gaits import AbstractGait, FourierGait
 from analysis.integrate import net_displacement
@@ -120,3 +122,34 @@ def test_min_area_gives_a_loop_enclosing_it():
     assert r.orientation in ("ccw", "cw") and not r.degenerate
     assert abs(signed_area(r.gait.points[:-1])) >= 0.8
     assert r.first_order_value <= r.bound
+
+
+@settings(max_examples=15, deadline=None)
+@given(
+    st.lists(st.floats(-1.2, 1.2), min_size=8, max_size=8),
+    st.lists(st.floats(0.2, 3.0), min_size=4, max_size=4),
+)
+def test_first_order_integrals_are_repacing_invariant_and_odd_for_reversible(coords, legs):
+    """Physics invariants of the first-order model: X and l do not depend on the pacing (the
+    integrands are 1-homogeneous in the velocity), and for a reversible system X changes sign
+    under reversal while l does not."""
+    from analysis.gaits import WaypointGait
+    from analysis.optimal import first_order_integrals
+
+    pts = np.array(coords).reshape(4, 2)
+    pts = np.vstack([pts, pts[:1]])
+    assume(np.min(np.linalg.norm(np.diff(pts, axis=0), axis=1)) > 0.05)
+    times = np.concatenate([[0.0], np.cumsum(legs)])
+    times *= 2 * np.pi / times[-1]
+    times[-1] = 2 * np.pi
+    even = WaypointGait(pts)
+    paced = WaypointGait(pts, times=times)
+    for system in (purcell(), scaled_three_link()):
+        x0, l0 = first_order_integrals(system, even, 4096)
+        x1, l1 = first_order_integrals(system, paced, 4096)
+        assert x1 == pytest.approx(x0, rel=1e-4, abs=1e-8)  # pattern switches inside panels
+        assert l1 == pytest.approx(l0, rel=1e-4)
+    xr, lr = first_order_integrals(purcell(), even.reversed(), 4096)
+    x0, l0 = first_order_integrals(purcell(), even, 4096)
+    assert xr == pytest.approx(-x0, abs=1e-9 + 1e-9 * abs(x0))
+    assert lr == pytest.approx(l0, rel=1e-9)

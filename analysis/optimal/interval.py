@@ -23,11 +23,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize
 
-from .problem import ShapeGrid, interval_integrands
+from .problem import _GL_NODES, _GL_WEIGHTS, ShapeGrid, interval_integrands
 
 __all__ = ["IntervalOptimum", "best_ratio_run", "max_sum_run", "optimize_interval"]
 
-_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(4)
 _PANELS = 64
 
 

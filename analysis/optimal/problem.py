@@ -44,6 +44,8 @@ FULL_RANGE = np.pi
 
 _MIN_CELLS = {1: 16, 2: 8}
 
+_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(4)
+
 
 def check_limit(joint_limit) -> float:
     """The joint limit as a float in ``(0, π]``; ``None`` means the full range π."""
@@ -168,8 +170,9 @@ def directional_integrands(system, alpha, directions):
 def first_order_integrals(system, gait: AbstractGait, n_samples: int = 2048):
     r"""First-order x-displacement :math:`\oint A_x\,dt` and Finsler length :math:`\oint F\,dt`.
 
-    Midpoint rule on ``n_samples`` equal time steps (exact for a piecewise-constant
-    integrand; second order otherwise). Both are re-pacing invariant.
+    Composite 4-point Gauss–Legendre on about ``n_samples / 4`` panels, split at the gait's
+    velocity jumps (:meth:`~analysis.gaits.AbstractGait.switch_hints`), so that every panel
+    has a smooth integrand except at drag-pattern switches. Both are re-pacing invariant.
 
     Parameters
     ----------
@@ -182,8 +185,11 @@ def first_order_integrals(system, gait: AbstractGait, n_samples: int = 2048):
     displacement, length : float
     """
     check_gait(system, gait)
-    t = (np.arange(n_samples) + 0.5) * (gait.period / n_samples)
-    alpha, alpha_dot = gait.state(t)
+    period = gait.period
+    edges = np.union1d(np.linspace(0.0, period, max(n_samples // 4, 1) + 1), gait.switch_hints())
+    half = 0.5 * np.diff(edges)
+    t = (0.5 * (edges[1:] + edges[:-1]))[:, None] + half[:, None] * _GL_NODES
+    alpha, alpha_dot = gait.state(t.ravel())
     state = system.solve(alpha, alpha_dot)
-    dt = gait.period / n_samples
-    return float(state.body_velocity[:, 0].sum() * dt), float(np.sqrt(state.power).sum() * dt)
+    w = (half[:, None] * _GL_WEIGHTS).ravel()
+    return float(w @ state.body_velocity[:, 0]), float(w @ np.sqrt(state.power))
