@@ -42,7 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._linalg import SYM_INDEX, spd_solve, sym_inverse, sym_matvec, sym_outer, sym_solve
+from ._linalg import SYM_INDEX, spd_solve, sym_inverse, sym_matvec, sym_solve
 from ._validation import as_float_array, check_choice
 
 __all__ = ["SOLVERS", "ChannelDissipation", "ChannelState", "DissipationMinimum"]
@@ -342,38 +342,96 @@ class _Problem:
         return -(self.x_base + sum(yj * gj for yj, gj in zip(y, best_g, strict=True)))
 
     # ------------------------------------------------------------------ newton
-    def _asym_rates(self, xi, cols):
-        return np.einsum("jin,in->jn", self.ta[:, :, cols], xi) + self.wa[:, cols]
+    def newton(self):
+        xi = -self.x_base
+        if self.n_asym == 0:
+            return xi
+        scale = np.max(np.abs(self.wr), axis=0, initial=0.0)
+        sub = _NewtonSet(self.ta, self.wa, self.m_base, self.b_base, scale, self.delta, self.side)
+        out = np.empty_like(xi)
+        active = np.arange(xi.shape[1])
+        stuck = np.zeros(active.size, dtype=bool)
+        excess = sub.excess(xi)
+        for _ in range(_NEWTON_MAX_ITER):
+            m, b = sub.pattern_system(excess)
+            xs = -sym_solve(m, b)
+            viol = sub.violation(xs, excess)
+            # Self-consistent; or, where the iteration can no longer make progress in
+            # floating point (ill-conditioned states, e.g. a chain folded flat onto
+            # itself), consistent to a looser rounding bound.
+            done = (viol <= _CONSISTENCY_TOL * sub.scale) | (
+                stuck & (viol <= _STALLED_TOL * sub.scale)
+            )
+            out[:, active[done]] = xs[:, done]
+            keep = ~done
+            if not keep.any():
+                return out
+            active, sub = active[keep], sub.take(keep)
+            xi, xs, excess, m, b = xi[:, keep], xs[:, keep], excess[:, keep], m[:, keep], b[:, keep]
+            xi, stalled = sub.line_search(xi, xs, m, b)
+            new_excess = sub.excess(xi)
+            stuck = stalled | np.all(new_excess == excess, axis=0)
+            excess = new_excess
+        raise RuntimeError(
+            f"semismooth Newton did not converge for {active.size} state(s) in "
+            f"{_NEWTON_MAX_ITER} iterations; use solver='enumerate'"
+        )
 
-    def _excess(self, rates):
+
+@dataclass(frozen=True)
+class _NewtonSet:
+    """The states Newton still works on: asymmetric channels and base system, compacted."""
+
+    ta: np.ndarray  # [n_asym, 3, n]
+    wa: np.ndarray  # [n_asym, n]
+    m_base: np.ndarray  # [6, n]
+    b_base: np.ndarray  # [3, n]
+    scale: np.ndarray  # [n]
+    delta: np.ndarray  # [n_asym]
+    side: np.ndarray  # [n_asym]
+
+    def take(self, keep):
+        """The subset of states ``keep`` (bool ``[n]``)."""
+        return _NewtonSet(
+            self.ta[:, :, keep],
+            self.wa[:, keep],
+            self.m_base[:, keep],
+            self.b_base[:, keep],
+            self.scale[keep],
+            self.delta,
+            self.side,
+        )
+
+    def rates(self, xi):
+        ta = self.ta
+        return ta[:, 0] * xi[0] + ta[:, 1] * xi[1] + ta[:, 2] * xi[2] + self.wa
+
+    def excess(self, xi):
         """True where an asymmetric channel runs on its larger-coefficient side."""
-        return self.side[:, None] * rates < 0
+        return self.side[:, None] * self.rates(xi) < 0
 
-    def _pattern_system(self, excess, cols):
-        m = self.m_base[:, cols]
-        b = self.b_base[:, cols]
-        for j in range(self.n_asym):
-            c = np.where(excess[j], self.delta[j], 0.0)
-            tj = self.ta[j][:, cols]
-            m = m + c * sym_outer(tj)
-            b = b + (c * self.wa[j][cols]) * tj
-        return m, b
+    def pattern_system(self, excess):
+        """Normal equations ``(M, b)`` of an excess pattern (bool ``[n_asym, n]``)."""
+        c = np.where(excess, self.delta[:, None], 0.0)
+        ct = self.ta * c[:, None, :]
+        m = self.m_base + np.stack(
+            [np.einsum("jn,jn->n", ct[:, i], self.ta[:, k]) for i, k in SYM_INDEX]
+        )
+        return m, self.b_base + np.einsum("jin,jn->in", ct, self.wa)
 
-    def _violation(self, rates, excess):
-        """Largest wrong-sign rate of an excess pattern (0 when self-consistent)."""
-        sr = self.side[:, None] * rates
-        wrong = np.where(excess, sr, -sr)
-        return np.max(np.maximum(wrong, 0.0), axis=0, initial=0.0)
+    def violation(self, xi, excess):
+        """Largest wrong-sign rate of an excess pattern at ``xi`` (0 when self-consistent)."""
+        sr = self.side[:, None] * self.rates(xi)
+        return np.max(np.maximum(np.where(excess, sr, -sr), 0.0), axis=0, initial=0.0)
 
-    def _value(self, xi, cols):
-        """``D(xi)`` up to a constant per state, on columns ``cols``."""
-        quad = 0.5 * np.sum(xi * sym_matvec(self.m_base[:, cols], xi), axis=0)
-        lin = np.sum(self.b_base[:, cols] * xi, axis=0)
-        r = self._asym_rates(xi, cols)
-        extra = np.where(self._excess(r), self.delta[:, None], 0.0)
-        return quad + lin + 0.5 * np.sum(extra * r**2, axis=0)
+    def value(self, xi):
+        """``D(xi)`` up to a constant per state."""
+        quad = 0.5 * np.sum(xi * sym_matvec(self.m_base, xi), axis=0)
+        r = self.rates(xi)
+        extra = np.where(self.side[:, None] * r < 0, self.delta[:, None], 0.0)
+        return quad + np.sum(self.b_base * xi, axis=0) + 0.5 * np.sum(extra * r**2, axis=0)
 
-    def _line_search(self, xi, xs, m, b, cols):
+    def line_search(self, xi, xs, m, b):
         """Armijo backtracking from ``xi`` toward the pattern solution ``xs``.
 
         Returns the new iterate and a mask of the states where no step of at least
@@ -381,49 +439,14 @@ class _Problem:
         """
         d = xs - xi
         slope = np.sum((sym_matvec(m, xi) + b) * d, axis=0)  # < 0: d is a descent direction
-        d0 = self._value(xi, cols)
+        d0 = self.value(xi)
         step = np.ones(xi.shape[1])
         pending = np.ones(xi.shape[1], dtype=bool)
         for _ in range(60):
-            trial = xi + step * d
-            ok = self._value(trial, cols) <= d0 + 1e-4 * step * slope
+            ok = self.value(xi + step * d) <= d0 + 1e-4 * step * slope
             pending &= ~ok
             if not pending.any():
                 break
             step = np.where(pending, 0.5 * step, step)
         stalled = pending | (step < 2.0**-40)
         return np.where(pending, xi, xi + step * d), stalled
-
-    def newton(self):
-        n = self.t.shape[2]
-        xi = -self.x_base
-        if self.n_asym == 0:
-            return xi
-        scale = np.max(np.abs(self.wr), axis=0, initial=0.0)
-        out = np.empty_like(xi)
-        active = np.arange(n)
-        stuck = np.zeros(n, dtype=bool)
-        excess = self._excess(self._asym_rates(xi, active))
-        for _ in range(_NEWTON_MAX_ITER):
-            m, b = self._pattern_system(excess, active)
-            xs = -sym_solve(m, b)
-            viol = self._violation(self._asym_rates(xs, active), excess)
-            # Self-consistent; or, where the iteration can no longer make progress in
-            # floating point (ill-conditioned states, e.g. a chain folded flat onto
-            # itself), consistent to a looser rounding bound.
-            done = (viol <= _CONSISTENCY_TOL * scale[active]) | (
-                stuck & (viol <= _STALLED_TOL * scale[active])
-            )
-            out[:, active[done]] = xs[:, done]
-            keep = ~done
-            if not keep.any():
-                return out
-            active, xi, xs, excess = active[keep], xi[:, keep], xs[:, keep], excess[:, keep]
-            xi, stalled = self._line_search(xi, xs, m[:, keep], b[:, keep], active)
-            new_excess = self._excess(self._asym_rates(xi, active))
-            stuck = stalled | np.all(new_excess == excess, axis=0)
-            excess = new_excess
-        raise RuntimeError(
-            f"semismooth Newton did not converge for {active.size} state(s) in "
-            f"{_NEWTON_MAX_ITER} iterations; use solver='enumerate'"
-        )

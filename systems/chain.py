@@ -31,6 +31,15 @@ FRAMES = ("com-mean", "centered", "tail", "head")
 _DRAG_TYPES = (ViscousDrag, ScaledDrag)
 
 
+def _apply(matrix, x):
+    """``matrix @ x`` for a small fixed matrix and batch-last ``x`` ``[k, n]``.
+
+    ``np.einsum`` rather than BLAS: the threaded BLAS product of these thin matrices was
+    erratic on a loaded machine (up to 10x slower for 20 links; benchmarks/bench_core.py).
+    """
+    return np.einsum("ij,jn->in", matrix, x)
+
+
 class LinkChain(AbstractDissipativeLocomotor):
     """A planar chain of ``N ≥ 2`` links with per-unit-length drag.
 
@@ -169,9 +178,9 @@ class LinkChain(AbstractDissipativeLocomotor):
         body frame. Both are linear in fixed matrices: :math:`\varphi = \Phi\alpha` and
         :math:`q_i = \sum_j G_{ij} (\cos\varphi_j, \sin\varphi_j)`.
         """
-        phi = self._phi_map @ alpha.T
+        phi = _apply(self._phi_map, alpha.T)
         c, s = np.cos(phi), np.sin(phi)
-        return c, s, self._centre_map @ c, self._centre_map @ s
+        return c, s, _apply(self._centre_map, c), _apply(self._centre_map, s)
 
     def _shape_rates(self, c, s, alpha_dot):
         r"""Channel rates due to shape velocity ``alpha_dot`` (``[m, n]``) with the body fixed.
@@ -181,9 +190,9 @@ class LinkChain(AbstractDissipativeLocomotor):
         \cos\varphi_j)`; its longitudinal and lateral rates are that velocity in the link's frame.
         """
         n = self.n_links
-        turn = self._phi_map @ alpha_dot
-        ux = -(self._centre_map @ (turn * s))
-        uy = self._centre_map @ (turn * c)
+        turn = _apply(self._phi_map, alpha_dot)
+        ux = -_apply(self._centre_map, turn * s)
+        uy = _apply(self._centre_map, turn * c)
         out = np.empty((3 * n,) + turn.shape[1:])
         out[:n] = c * ux + s * uy
         out[n : 2 * n] = c * uy - s * ux
@@ -203,9 +212,11 @@ class LinkChain(AbstractDissipativeLocomotor):
         """Pose of every link in the body frame, ``shape=[..., N, 3]`` (tail first)."""
         alpha = as_float_array(alpha, "alpha", trailing=self.shape_dim)
         flat = alpha.reshape(-1, self.shape_dim)
-        phi = self._phi_map @ flat.T
+        phi = _apply(self._phi_map, flat.T)
         c, s = np.cos(phi), np.sin(phi)
-        out = np.stack([self._centre_map @ c, self._centre_map @ s, phi], axis=-1)  # [N, n, 3]
+        out = np.stack(
+            [_apply(self._centre_map, c), _apply(self._centre_map, s), phi], axis=-1
+        )  # [N, n, 3]
         return np.moveaxis(out, 0, 1).reshape(alpha.shape[:-1] + (self.n_links, 3))
 
     def body_frame(self, alpha):

@@ -149,8 +149,8 @@ def test_batched_equals_one_at_a_time(chain, data):
         data.draw(st.lists(st.lists(rate, min_size=m, max_size=m), min_size=k, max_size=k))
     )
     batched = chain.solve(alpha, alpha_dot)
-    # Equal up to rounding: BLAS orders the sums of a matrix-vector and a matrix-matrix
-    # product differently.
+    # Equal up to rounding: numpy's vectorised sums (einsum, SIMD) group their terms
+    # differently for different batch sizes.
     for i in range(k):
         single = chain.solve(alpha[i], alpha_dot[i])
         for name in ("body_velocity", "rates", "power"):
