@@ -27,7 +27,7 @@ ALL_FRAMES = list(FRAMES) + [0, 1, 2]
 
 @pytest.mark.parametrize(
     ("n", "frame"),
-    [(n, f) for n in (2, 3, 4, 5) for f in ALL_FRAMES if not (isinstance(f, int) and f >= n)],
+    [(n, f) for n in (2, 3, 4, 5, 12) for f in ALL_FRAMES if not (isinstance(f, int) and f >= n)],
 )
 def test_link_poses_match_independent_forward_kinematics(n, frame):
     rng = np.random.default_rng(n)
