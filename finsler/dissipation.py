@@ -51,8 +51,8 @@ SOLVERS = ("auto", "enumerate", "newton")
 
 # "auto" enumerates up to this many asymmetric channels. Measured by
 # benchmarks/bench_core.py (see BENCHMARKS.md): enumerate is faster than newton per state
-# for chains of up to 4 scaled links and slower from 5 on (2^n Schur solves per state).
-ENUMERATE_MAX = 4
+# for chains of up to 3 scaled links and slower from 4 on (2^n Schur solves per state).
+ENUMERATE_MAX = 3
 # A Newton pattern is self-consistent when no rate has the wrong sign by more than this
 # fraction of the state's rate scale (rounding at a switching surface, where both
 # neighbouring patterns give the same velocity).
