@@ -34,7 +34,8 @@ grid directions; the integrands are sampled at the corners): measured with 32 di
 (correction margin ≈ 0.5%) on Purcell's swimmer the bound is 1.1%, 0.5%, 0.26% *below* the
 best extracted loop at 32², 48², 64²; with the default 16 directions the ≈ 2% length
 margin covers it (positive gaps, BENCHMARKS.md). The displacement objective of a reversible
-system has no such margin (the linear part is exact), and shows gaps of −0.1% to −0.2%.
+system has no such margin (the linear part is exact): Purcell gaps of −0.07% (48²) to
+−0.2% (32²).
 
 Each problem is built once per orientation with :class:`cvxpy.Parameter` ``lambda``, the
 minimum area and the length budget, and re-solved (Dinkelbach) with Clarabel.
