@@ -25,7 +25,7 @@ def relative_gap(bound: float, achieved: float) -> float:
 
 @dataclass(frozen=True)
 class OptimalGait:
-    """An optimal gait with its certificate.
+    r"""An optimal gait with its certificate.
 
     Attributes
     ----------
@@ -39,7 +39,10 @@ class OptimalGait:
         Objective of :attr:`gait` under the first-order model the relaxation optimises.
     bound : float
         The relaxation's upper bound on the first-order objective over gaits on the grid
-        (1-D: the exact optimum over intervals). Against continuous gaits it carries the grid's
+        that enclose each shape at most once (:math:`u \in [0, 1]`: simple loops of either
+        orientation and retraced strokes; a loop traversed k times per cycle moves k times as
+        far and is not covered). 1-D: the exact optimum over intervals.
+        Against continuous gaits it carries the grid's
         discretisation error (see :mod:`analysis.optimal.relaxation`), so a small negative
         :attr:`gap` is possible.
     gap : float
