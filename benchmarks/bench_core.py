@@ -15,22 +15,13 @@ issue 2 §5 is measured in this one run and printed side by side:
 from __future__ import annotations
 
 import argparse
-import time
 import tracemalloc
 
 import numpy as np
+from _timing import best_time  # benchmarks run as scripts: their folder is on sys.path
 
 import finsler.locomotor
 from systems import LinkChain, ScaledDrag, scaled_two_link
-
-
-def best_time(fn, repeat):
-    best = np.inf
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - start)
-    return best
 
 
 def random_states(rng, n, m):
@@ -42,19 +33,19 @@ def headline(n, loop_n, repeat):
     system = scaled_two_link()
     alpha, alpha_dot = random_states(rng, n, 1)
     system.body_velocity(alpha[:1000], alpha_dot[:1000])  # warm-up
-    t_exact = best_time(lambda: system.body_velocity(alpha, alpha_dot), repeat)
-    t_newton = best_time(lambda: system.body_velocity(alpha, alpha_dot, solver="newton"), repeat)
+    t_exact, _ = best_time(lambda: system.body_velocity(alpha, alpha_dot), repeat)
+    t_newton, _ = best_time(lambda: system.body_velocity(alpha, alpha_dot, solver="newton"), repeat)
 
     def loop():
         for i in range(loop_n):
             system.body_velocity(alpha[i], alpha_dot[i])
 
-    t_loop = best_time(loop, 1) * n / loop_n
+    t_loop = best_time(loop, 1)[0] * n / loop_n
 
     g = rng.normal(size=(n, 3, 3))
     mats = g @ np.swapaxes(g, 1, 2) + 3 * np.eye(3)
     rhs = rng.normal(size=(n, 3, 1))
-    t_floor = best_time(lambda: np.linalg.solve(mats, rhs), repeat)
+    t_floor, _ = best_time(lambda: np.linalg.solve(mats, rhs), repeat)
 
     tracemalloc.start()
     base = tracemalloc.get_traced_memory()[0]
@@ -86,7 +77,7 @@ def chunk_sizes(n, repeat):
     print(f"== block size of the chunked solve (two-link, {n:.0e} states) ==")
     for chunk in (1024, 4096, 8192, 16384, 65536, 2**20):
         finsler.locomotor.CHUNK = chunk
-        t = best_time(lambda: system.body_velocity(alpha, alpha_dot), repeat)
+        t, _ = best_time(lambda: system.body_velocity(alpha, alpha_dot), repeat)
         mark = "  <- default" if chunk == default else ""
         print(f"  CHUNK = {chunk:8d}   {t / n * 1e9:8.0f} ns/state{mark}")
     finsler.locomotor.CHUNK = default
@@ -101,11 +92,11 @@ def links(n, repeat, max_links, enumerate_limit_ns):
         chain = LinkChain(np.full(n_links, 1.0 / n_links), ScaledDrag(1.0, 4.0, 2.0))
         alpha, alpha_dot = random_states(rng, n, n_links - 1)
         alpha *= 0.5
-        t_newton = best_time(
+        t_newton, _ = best_time(
             lambda c=chain, a=alpha, ad=alpha_dot: c.body_velocity(a, ad, solver="newton"), repeat
         )
         if enumerate_on:
-            t_enum = best_time(
+            t_enum, _ = best_time(
                 lambda c=chain, a=alpha, ad=alpha_dot: c.body_velocity(a, ad, solver="enumerate"),
                 repeat,
             )

@@ -9,7 +9,7 @@ one local_optimize run (efficiency, Purcell, joint limit 2) per model.
 import time
 
 import numpy as np
-from bench_core import best_time  # benchmarks run as scripts: their folder is on sys.path
+from _timing import best_time  # benchmarks run as scripts: their folder is on sys.path
 
 from analysis import SineGait, fan_grid, height_functions, local_optimize
 from systems import purcell, scaled_three_link
@@ -22,8 +22,8 @@ def main():
     for n in (17, 33, 65):
         a = np.linspace(-2.0, 2.0, n)
         mesh = np.stack(np.meshgrid(a, a, indexing="ij"), axis=-1)
-        t_fan = best_time(lambda mesh=mesh: fan_grid(scaled, mesh, 256), 3)
-        t_h = best_time(lambda a=a: height_functions(scaled, a, a, 256, 64), 1 if n > 33 else 3)
+        t_fan, _ = best_time(lambda mesh=mesh: fan_grid(scaled, mesh, 256), 3)
+        t_h, _ = best_time(lambda a=a: height_functions(scaled, a, a, 256, 64), 1 if n > 33 else 3)
         print(f"| {n}×{n} | {t_fan:.2f} s | {t_h:.2f} s |")
     start = SineGait([1.0, 1.0], 0.0, 2 * np.pi, [0.0, np.pi / 2])
     print()

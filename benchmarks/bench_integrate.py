@@ -7,9 +7,8 @@ switch times known in closed form (the paper's quadrant structure: alpha = 0 or 
 i.e. t = k*pi/2), and checked against itself at rtol 1e-12.
 """
 
-import time
-
 import numpy as np
+from _timing import best_time  # benchmarks run as scripts: their folder is on sys.path
 
 from analysis import SineGait, net_displacement, reference_displacement
 from systems import scaled_two_link
@@ -31,15 +30,6 @@ def count_states(system, gait):
     system.dissipation = wrap(system.dissipation)  # cone rates (switch location)
     net_displacement(system, gait, rtol=1e-10)
     return counts
-
-
-def best_time(fn, repeat):
-    times, out = [], None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
 
 
 def main():

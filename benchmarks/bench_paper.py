@@ -4,21 +4,13 @@ Run: .venv/bin/python benchmarks/bench_paper.py
 """
 
 import tempfile
-import time
 from pathlib import Path
+
+from _timing import best_time  # benchmarks run as scripts: their folder is on sys.path
 
 from analysis import SineGait, record_trajectory, trajectory
 from analysis.demo import load_paper
 from systems import scaled_two_link
-
-
-def timed(fn, repeat=3):
-    best, out = float("inf"), None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
 
 
 def main():
@@ -26,15 +18,15 @@ def main():
     scaled, viscous = scaled_two_link(), run.viscous_two_link()
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        t_rows, rows = timed(lambda: run.displacement_table(scaled))
-        t_claims, claims = timed(lambda: run.check_claims(scaled, viscous, rows))
-        t_figs, _ = timed(lambda: run.make_figures(tmp / "figs", scaled, viscous), repeat=2)
-        t_write, _ = timed(lambda: run.write_claims(tmp / "CLAIMS.md", claims, rows))
-        t_rec, _ = timed(lambda: run.record(tmp / "demo.rrd", scaled))
+        t_rows, rows = best_time(lambda: run.displacement_table(scaled))
+        t_claims, claims = best_time(lambda: run.check_claims(scaled, viscous, rows))
+        t_figs, _ = best_time(lambda: run.make_figures(tmp / "figs", scaled, viscous), repeat=2)
+        t_write, _ = best_time(lambda: run.write_claims(tmp / "CLAIMS.md", claims, rows))
+        t_rec, _ = best_time(lambda: run.record(tmp / "demo.rrd", scaled))
         size = (tmp / "demo.rrd").stat().st_size
         traj = trajectory(scaled, SineGait(1.0), n_samples=1001)
-        t_one, _ = timed(lambda: record_trajectory(traj, scaled, tmp / "one.rrd"), repeat=5)
-        t_main, _ = timed(
+        t_one, _ = best_time(lambda: record_trajectory(traj, scaled, tmp / "one.rrd"), repeat=5)
+        t_main, _ = best_time(
             lambda: run.main(
                 [
                     "--out",

@@ -8,9 +8,9 @@ returns the in-process table. Run: ``.venv/bin/python benchmarks/bench_sweep.py`
 
 import concurrent.futures
 import os
-import time
 
 import numpy as np
+from _timing import best_time  # benchmarks run as scripts: their folder is on sys.path
 
 from analysis import SineGait, net_displacement
 from analysis.sweep import sweep
@@ -24,25 +24,16 @@ def point(drag_bw_ratio, amplitude):
     return {"dx": float(net_displacement(system, SineGait(amplitude))[0])}
 
 
-def best_of(n, run):
-    times, table = [], None
-    for _ in range(n):
-        t0 = time.perf_counter()
-        table = run()
-        times.append(time.perf_counter() - t0)
-    return min(times), table
-
-
 def main():
     import distributed
 
     n_points = len(GRID["drag_bw_ratio"]) * len(GRID["amplitude"])
     print(f"{n_points} points; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-    ref_time, ref = best_of(3, lambda: sweep(point, GRID, progress=False))
+    ref_time, ref = best_time(lambda: sweep(point, GRID, progress=False), 3)
     rows = [("in-process", ref_time)]
     with concurrent.futures.ProcessPoolExecutor(2) as pool:
         sweep(point, GRID, executor=pool, progress=False)  # warm the workers
-        t, table = best_of(3, lambda: sweep(point, GRID, executor=pool, progress=False))
+        t, table = best_time(lambda: sweep(point, GRID, executor=pool, progress=False), 3)
         assert table == ref
         rows.append(("ProcessPoolExecutor(2)", t))
     with (
@@ -57,7 +48,7 @@ def main():
     ):
         executor = client.get_executor()
         sweep(point, GRID, executor=executor, progress=False)
-        t, table = best_of(3, lambda: sweep(point, GRID, executor=executor, progress=False))
+        t, table = best_time(lambda: sweep(point, GRID, executor=executor, progress=False), 3)
         assert table == ref
         rows.append(("Dask LocalCluster (2 processes, loopback)", t))
     print("| executor | wall time [s] | ms per point |")
