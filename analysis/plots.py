@@ -13,6 +13,8 @@ velocity is :math:`\xi = A^\pm(\alpha)\,\dot\alpha` in the body frame.
 
 from __future__ import annotations
 
+from typing import Protocol, runtime_checkable
+
 import numpy as np
 from matplotlib.colors import ListedColormap
 from matplotlib.patches import Patch
@@ -25,6 +27,8 @@ __all__ = [
     "MINUS_STYLE",
     "PATTERN_COLOURS",
     "PLUS_STYLE",
+    "SegmentedBody",
+    "check_segmented_body",
     "pattern_label",
     "plot_endpoint",
     "plot_gait_area",
@@ -39,6 +43,40 @@ MINUS_STYLE = {"color": "black", "marker": "<"}
 COMPONENT_LABELS = ("x", "y", r"\theta")
 PATTERN_COLOURS = {"SS": "#d9d9d9", "SR": "#fdd0a2", "RS": "#c6dbef", "RR": "#bcbddc"}
 _LINK_COLOURS = {False: "tab:blue", True: "tab:brown"}  # smooth, rough
+
+
+@runtime_checkable
+class SegmentedBody(Protocol):
+    """What a body must provide to be drawn: straight segments (links) posed in its body frame.
+
+    :class:`systems.LinkChain` is one; a continuous body provides short straight pieces
+    (see ``tests/test_new_system.py``). Drawing needs nothing of the physics.
+    """
+
+    @property
+    def n_links(self) -> int:
+        """Number of segments ``N``."""
+
+    @property
+    def link_lengths(self) -> np.ndarray:
+        """Segment lengths, ``shape=[N]``, tail first."""
+
+    @property
+    def total_length(self) -> float:
+        """Sum of the segment lengths (sets the scale of drawings)."""
+
+    def link_poses(self, alpha) -> np.ndarray:
+        """Segment centre poses in the body frame, ``shape=[..., N, 3]``."""
+
+
+def check_segmented_body(system, name: str = "system"):
+    """Raise ``TypeError`` unless ``system`` can be drawn (see :class:`SegmentedBody`)."""
+    if not isinstance(system, SegmentedBody):
+        raise TypeError(
+            f"{name} must provide n_links, link_lengths, total_length and link_poses(alpha) "
+            f"to be drawn (see analysis.plots.SegmentedBody), got {type(system).__name__}"
+        )
+    return system
 
 
 def pattern_label(pattern) -> np.ndarray:
@@ -68,7 +106,8 @@ def world_link_segments(system, alpha, g=None) -> np.ndarray:
 
     Parameters
     ----------
-    system : systems.LinkChain
+    system : SegmentedBody
+        E.g. a :class:`systems.LinkChain`.
     alpha : array_like, shape=[..., m]
         Shapes.
     g : array_like, shape=[..., 3], optional
@@ -79,7 +118,7 @@ def world_link_segments(system, alpha, g=None) -> np.ndarray:
     ndarray, shape=[..., N, 2, 2]
         ``[..., i, 0]`` is the tail end of link ``i``, ``[..., i, 1]`` its head end.
     """
-    poses = system.link_poses(alpha)
+    poses = check_segmented_body(system).link_poses(alpha)
     if g is not None:
         g = as_float_array(g, "g", trailing=3)
         poses = se2.compose(g[..., None, :], poses)

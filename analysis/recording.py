@@ -38,7 +38,7 @@ import rerun.blueprint as rrb
 
 from analysis.integrate import Trajectory
 from analysis.motility import motility
-from analysis.plots import world_link_segments
+from analysis.plots import check_segmented_body, world_link_segments
 from finsler import se2
 
 __all__ = ["RecordingError", "record_runs", "record_trajectory"]
@@ -74,6 +74,7 @@ def _check_trajectory(trajectory, system):
         raise TypeError(
             f"trajectory must be an analysis.integrate.Trajectory, got {type(trajectory).__name__}"
         )
+    check_segmented_body(system)
     n = trajectory.t.shape[0]
     if n < 2:
         raise ValueError(f"trajectory must have at least 2 samples, got {n}")
