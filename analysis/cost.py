@@ -19,8 +19,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from finsler import check_locomotor
+
 from .gaits import check_gait
-from .integrate import _check_system, solve_gait
+from .integrate import solve_gait
 
 __all__ = ["GaitCost", "gait_cost"]
 
@@ -90,6 +92,6 @@ def gait_cost(system, gait, rtol=1e-10) -> GaitCost:
     GaitCost
         With ``reversed`` holding the reversed gait's cost.
     """
-    _check_system(system)
+    check_locomotor(system)
     check_gait(system, gait)
     return _cost(system, gait, rtol, _cost(system, gait.reversed(), rtol))

@@ -22,7 +22,7 @@ switches (for ``m = 1`` also where :math:`\dot\alpha = 0`) and where the gait's 
    switch is added and the run repeated).
 
 All body velocities of one pass are evaluated in a single batched call; step exponentials are
-multiplied by a balanced tree of batched :func:`finsler.se2.compose` calls.
+multiplied by :func:`finsler.se2.product` (a balanced tree of batched compositions).
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from finsler import AbstractDissipativeLocomotor, AbstractLocomotor, se2
+from finsler import AbstractDissipativeLocomotor, check_locomotor, se2
 from finsler._validation import as_float_array, as_positive_scalar
 
 from .gaits import check_gait
@@ -67,12 +67,6 @@ _PIN = 1e-8
 _ROUNDING = 4 * np.finfo(float).eps
 _MIN_RTOL = 1e-13
 _MAX_STEPS = 2**17
-
-
-def _check_system(system):
-    if not isinstance(system, AbstractLocomotor):
-        raise TypeError(f"system must be an AbstractLocomotor, got {type(system).__name__}")
-    return system
 
 
 class _Switching:
@@ -319,15 +313,6 @@ def _magnus(xi, h):
     return a1 + a3 / 12.0 + _bracket(-20.0 * a1 - a3 + c1, a2 + c2) / 240.0
 
 
-def _product(g):
-    """Ordered product ``g[0] g[1] ... g[-1]`` by a balanced tree of batched compositions."""
-    while g.shape[0] > 1:
-        if g.shape[0] % 2:
-            g = np.concatenate([g, np.zeros((1, 3))])
-        g = se2.compose(g[0::2], g[1::2])
-    return g[0]
-
-
 def _prefix(g):
     """All prefix products ``g[0]...g[i]``, ``shape=[S, 3]`` (Hillis-Steele scan)."""
     out = np.array(g, dtype=float)
@@ -443,7 +428,7 @@ def solve_gait(system, gait, rtol=1e-10, n_grid=64, extra_edges=None) -> GaitSol
     -------
     GaitSolution
     """
-    _check_system(system)
+    check_locomotor(system)
     check_gait(system, gait)
     rtol = as_positive_scalar(rtol, "rtol")
     if not _MIN_RTOL <= rtol < 1:
@@ -467,7 +452,7 @@ def solve_gait(system, gait, rtol=1e-10, n_grid=64, extra_edges=None) -> GaitSol
             wrong = _misplaced(segs, seg_of_edge[seg], values, scale_sw)
             if wrong.size:
                 break
-            g = _product(se2.exp(_magnus(xi, h)))
+            g = se2.product(se2.exp(_magnus(xi, h)))
             weights = h[:, None] * _WEIGHTS
             scale = float(np.sum(weights * np.linalg.norm(xi, axis=-1)))
             if previous is not None:
@@ -568,7 +553,7 @@ def trajectory(system, gait, n_samples=401, rtol=1e-10) -> Trajectory:
         raise TypeError(f"n_samples must be an int, got {type(n_samples).__name__}")
     if n_samples < 2:
         raise ValueError(f"n_samples must be >= 2, got {n_samples}")
-    _check_system(system)
+    check_locomotor(system)
     check_gait(system, gait)
     t = np.linspace(0.0, gait.period, n_samples)
     sol = solve_gait(system, gait, rtol, extra_edges=t)
@@ -627,7 +612,7 @@ def reference_displacement(
     """
     from scipy.integrate import solve_ivp
 
-    _check_system(system)
+    check_locomotor(system)
     check_gait(system, gait)
     end = gait.period if until is None else as_positive_scalar(until, "until")
     inner = as_float_array(restarts, "restarts").ravel()

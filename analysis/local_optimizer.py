@@ -38,7 +38,6 @@ from finsler import AbstractLocomotor, se2
 from finsler._validation import as_positive_scalar, check_choice
 
 from .gaits import AbstractGait, FourierGait, check_gait
-from .integrate import _product  # ordered SE(2) product by a balanced tree
 
 __all__ = [
     "MODELS",
@@ -145,7 +144,7 @@ def turning_number(gait: AbstractGait, n_samples: int = 4096) -> float:
 def _evaluate(system, alpha, alpha_dot, dt, objective, model):
     xi = system.body_velocity(alpha, alpha_dot)
     if model == "exact":
-        dx = _product(se2.exp(xi * dt))[0]
+        dx = se2.product(se2.exp(xi * dt))[0]
     else:
         dx = float(np.sum(xi[:, 0]) * dt)
     if objective == "displacement":

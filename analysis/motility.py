@@ -14,20 +14,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from finsler import AbstractDissipativeLocomotor, AbstractLocomotor, ConeFan
+from finsler import AbstractDissipativeLocomotor, ConeFan, check_locomotor
 from finsler._validation import as_float_array
 
 __all__ = ["connection_fan", "even_part", "motility", "motility_difference", "odd_part"]
-
-
-def _check_system(system, m=None):
-    if not isinstance(system, AbstractLocomotor):
-        raise TypeError(f"system must be an AbstractLocomotor, got {type(system).__name__}")
-    if m is not None and system.shape_dim != m:
-        raise ValueError(
-            f"this needs a {m}-D shape space, the system has shape_dim={system.shape_dim}"
-        )
-    return system
 
 
 def motility(system, alpha):
@@ -46,7 +36,7 @@ def motility(system, alpha):
         :math:`A^+(\alpha) = \xi(\alpha, +1)` and :math:`A^-(\alpha) = -\xi(\alpha, -1)`, so
         that :math:`\xi = A^-\dot\alpha` for :math:`\dot\alpha < 0`.
     """
-    _check_system(system, 1)
+    check_locomotor(system, shape_dim=1)
     alpha = as_float_array(alpha, "alpha")
     if alpha.ndim == 0:
         alpha = alpha[None]
@@ -80,7 +70,7 @@ def connection_fan(system, alpha, resolution: int = 2048) -> ConeFan:
     resolution : int
         Number of directions sampled before bisection (>= 8).
     """
-    _check_system(system, 2)
+    check_locomotor(system, shape_dim=2)
     if not isinstance(system, AbstractDissipativeLocomotor):
         raise TypeError(
             "connection_fan needs an AbstractDissipativeLocomotor (its cones come from the "
@@ -90,7 +80,7 @@ def connection_fan(system, alpha, resolution: int = 2048) -> ConeFan:
 
 
 def _parts(system, alpha, tau):
-    _check_system(system)
+    check_locomotor(system)
     m = system.shape_dim
     tau = as_float_array(tau, "tau", trailing=m)
     alpha = as_float_array(alpha, "alpha", trailing=m)

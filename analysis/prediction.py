@@ -18,11 +18,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from finsler import se2
+from finsler import check_locomotor, se2
 from finsler._validation import as_float_array
 
 from .gaits import WaypointGait
-from .integrate import _check_system, solve_gait
+from .integrate import solve_gait
 
 __all__ = ["Prediction", "compare_prediction", "motility_integral", "predicted_displacement"]
 
@@ -48,7 +48,7 @@ def motility_integral(system, alpha_min, alpha_max, rtol=1e-10):
     rtol : float
         Quadrature tolerance, as in :func:`~analysis.net_displacement`.
     """
-    _check_system(system)
+    check_locomotor(system)
     if system.shape_dim != 1:
         raise ValueError(f"motility_integral needs a 1-D shape space, got m={system.shape_dim}")
     lo = float(as_float_array(alpha_min, "alpha_min"))

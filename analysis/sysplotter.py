@@ -50,7 +50,7 @@ from pathlib import Path
 import numpy as np
 import scipy.io
 
-from finsler import AbstractLocomotor
+from finsler import check_locomotor
 from finsler._validation import as_float_array, as_positive_scalar
 from systems import FRAMES, LinkChain, ScaledDrag, ViscousDrag
 
@@ -198,11 +198,6 @@ def _grid_fields(axes, name):
     }
 
 
-def _check_system(system):
-    if not isinstance(system, AbstractLocomotor):
-        raise TypeError(f"system must be an AbstractLocomotor, got {type(system).__name__}")
-
-
 def connection_struct(system, axes) -> dict:
     """The sysplotter ``s`` fields for the connection on a grid (see module docstring).
 
@@ -217,7 +212,7 @@ def connection_struct(system, axes) -> dict:
     dict
         ``grid_range``, ``density.eval``, ``grid.eval`` and ``vecfield.eval``.
     """
-    _check_system(system)
+    check_locomotor(system)
     m = system.shape_dim
     axes = _check_axes(axes, m)
     grids, alpha = _ndgrid(axes)
@@ -249,7 +244,7 @@ def connection_struct(system, axes) -> dict:
 
 def metric_struct(system, axes) -> dict:
     """The sysplotter ``s`` fields for the power metric on a grid (see module docstring)."""
-    _check_system(system)
+    check_locomotor(system)
     m = system.shape_dim
     axes = _check_axes(axes, m)
     grids, alpha = _ndgrid(axes)

@@ -6,7 +6,12 @@ Nothing here knows about links; concrete bodies live in :mod:`systems`.
 from . import se2
 from .connection import ConeFan, PiecewiseConnection, Sector
 from .dissipation import SOLVERS, ChannelDissipation, ChannelState, DissipationMinimum
-from .locomotor import AbstractDissipativeLocomotor, AbstractLocomotor, SolvedState
+from .locomotor import (
+    AbstractDissipativeLocomotor,
+    AbstractLocomotor,
+    SolvedState,
+    check_locomotor,
+)
 from .metric import AbstractFinslerMetric, PowerMetric, RiemannianMetric
 
 __all__ = [
@@ -23,5 +28,6 @@ __all__ = [
     "RiemannianMetric",
     "Sector",
     "SolvedState",
+    "check_locomotor",
     "se2",
 ]

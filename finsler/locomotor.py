@@ -20,7 +20,7 @@ import numpy as np
 from ._validation import as_float_array, broadcast_batch, check_choice
 from .dissipation import SOLVERS, ChannelDissipation, ChannelState
 
-__all__ = ["AbstractDissipativeLocomotor", "AbstractLocomotor", "SolvedState"]
+__all__ = ["AbstractDissipativeLocomotor", "AbstractLocomotor", "SolvedState", "check_locomotor"]
 
 # States solved per block: small enough that every temporary stays in cache, large enough
 # that numpy call overhead is negligible (measured by benchmarks/bench_core.py).
@@ -64,6 +64,25 @@ class AbstractLocomotor(abc.ABC):
             ("alpha", alpha, 1), ("alpha_dot", alpha_dot, 1)
         )
         return alpha, alpha_dot, batch
+
+
+def check_locomotor(system, shape_dim: int | None = None):
+    """Return ``system`` if it is an :class:`AbstractLocomotor` (of ``shape_dim``), else raise.
+
+    Raises
+    ------
+    TypeError
+        ``system`` is not an :class:`AbstractLocomotor`.
+    ValueError
+        ``shape_dim`` is given and differs from ``system.shape_dim``.
+    """
+    if not isinstance(system, AbstractLocomotor):
+        raise TypeError(f"system must be an AbstractLocomotor, got {type(system).__name__}")
+    if shape_dim is not None and system.shape_dim != shape_dim:
+        raise ValueError(
+            f"this needs a {shape_dim}-D shape space, the system has shape_dim={system.shape_dim}"
+        )
+    return system
 
 
 @dataclass(frozen=True)

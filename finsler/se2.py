@@ -18,6 +18,7 @@ __all__ = [
     "identity",
     "inverse",
     "log",
+    "product",
     "to_matrix",
     "transform_points",
     "wrap_angle",
@@ -54,6 +55,30 @@ def compose(g1, g2):
     x = g1[..., 0] + c * g2[..., 0] - s * g2[..., 1]
     y = g1[..., 1] + s * g2[..., 0] + c * g2[..., 1]
     return np.stack([x, y, g1[..., 2] + g2[..., 2]], axis=-1)
+
+
+def product(g):
+    r"""Ordered product :math:`g_0 g_1 \cdots g_{S-1}` along the first axis.
+
+    Computed by a balanced tree of batched :func:`compose` calls (``log2 S`` numpy passes).
+
+    Parameters
+    ----------
+    g : array_like, shape=[S, ..., 3]
+        ``S >= 1`` group elements, in order.
+
+    Returns
+    -------
+    ndarray, shape=[..., 3]
+    """
+    g = as_float_array(g, "g", trailing=3, ndim_min=2)
+    if g.shape[0] == 0:
+        raise ValueError("g must hold at least one element along its first axis, got 0")
+    while g.shape[0] > 1:
+        if g.shape[0] % 2:
+            g = np.concatenate([g, identity((1,) + g.shape[1:-1])])
+        g = compose(g[0::2], g[1::2])
+    return g[0]
 
 
 def inverse(g):
