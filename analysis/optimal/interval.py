@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize
 
-from .problem import _GL_NODES, _GL_WEIGHTS, ShapeGrid, interval_integrands
+from .problem import GL_NODES, GL_WEIGHTS, ShapeGrid, interval_integrands
 
 __all__ = ["IntervalOptimum", "best_ratio_run", "max_sum_run", "optimize_interval"]
 
@@ -87,9 +87,9 @@ def _integrals(system, a, b):
     edges = np.linspace(a, b, _PANELS + 1)
     half = 0.5 * np.diff(edges)
     mid = 0.5 * (edges[1:] + edges[:-1])
-    x = mid[:, None] + half[:, None] * _GL_NODES
+    x = mid[:, None] + half[:, None] * GL_NODES
     d, f = interval_integrands(system, x)
-    w = half[:, None] * _GL_WEIGHTS
+    w = half[:, None] * GL_WEIGHTS
     return float((w * d).sum()), float((w * f).sum())
 
 
@@ -157,9 +157,9 @@ def optimize_interval(system, objective: str, grid: ShapeGrid, min_amplitude: fl
             f"grid too coarse for min_amplitude={min_amplitude}: cell width {h:.3g} must be "
             f"at most the amplitude; use a finer grid"
         )
-    x = grid.edges[:-1, None] + h * 0.5 * (1 + _GL_NODES)  # 4 Gauss points per cell
+    x = grid.edges[:-1, None] + h * 0.5 * (1 + GL_NODES)  # 4 Gauss points per cell
     d, f = interval_integrands(system, x)
-    cd, cf = (0.5 * h * (_GL_WEIGHTS * d).sum(-1), 0.5 * h * (_GL_WEIGHTS * f).sum(-1))
+    cd, cf = (0.5 * h * (GL_WEIGHTS * d).sum(-1), 0.5 * h * (GL_WEIGHTS * f).sum(-1))
     if objective == "displacement":
         i, j, _ = max_sum_run(cd, min_cells)
         history = ()

@@ -44,7 +44,8 @@ FULL_RANGE = np.pi
 
 _MIN_CELLS = {1: 16, 2: 8}
 
-_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(4)
+#: 4-point Gauss-Legendre rule on [-1, 1] for per-cell integrals (also used by :mod:`.interval`).
+GL_NODES, GL_WEIGHTS = np.polynomial.legendre.leggauss(4)
 
 
 def check_limit(joint_limit) -> float:
@@ -188,8 +189,8 @@ def first_order_integrals(system, gait: AbstractGait, n_samples: int = 2048):
     period = gait.period
     edges = np.union1d(np.linspace(0.0, period, max(n_samples // 4, 1) + 1), gait.switch_hints())
     half = 0.5 * np.diff(edges)
-    t = (0.5 * (edges[1:] + edges[:-1]))[:, None] + half[:, None] * _GL_NODES
+    t = (0.5 * (edges[1:] + edges[:-1]))[:, None] + half[:, None] * GL_NODES
     alpha, alpha_dot = gait.state(t.ravel())
     state = system.solve(alpha, alpha_dot)
-    w = (half[:, None] * _GL_WEIGHTS).ravel()
+    w = (half[:, None] * GL_WEIGHTS).ravel()
     return float(w @ state.body_velocity[:, 0]), float(w @ np.sqrt(state.power))
