@@ -89,3 +89,52 @@ def drag_wrenches(lengths, drags, poses, velocities):
     fx, fy = c * f_lon - s * f_lat, s * f_lon + c * f_lat
     moment = poses[..., 0] * fy - poses[..., 1] * fx + torque
     return np.stack([fx, fy, moment], -1)
+
+
+def link_jacobians(lengths, frame, alpha):
+    """Each link's twist in its own frame per unit (xi, alpha_dot): ``J [N, 3, 3 + m]``.
+
+    The paper's Jacobians J_i (Sec. 2.1), column by column: the link velocities of a motion
+    with one unit component of (xi, alpha_dot), by the finite differences above (the map
+    is linear; the differences are exact up to ~eps^4). Single state ``alpha [m]``.
+    """
+    alpha = np.asarray(alpha, dtype=float)
+    m = alpha.size
+    columns = []
+    for j in range(3 + m):
+        unit = np.zeros(3 + m)
+        unit[j] = 1.0
+        poses, vel = link_world_velocities(lengths, frame, alpha, unit[3:], unit[:3])
+        columns.append(link_frame_velocities(poses, vel))
+    return np.stack(columns, -1)
+
+
+def paper_body_velocities(lengths, drags, frame, alpha, alpha_dot):
+    """The seed paper's construction, by brute force over the 2^N rough/smooth patterns.
+
+    For each pattern (True = rough = backward coefficient) the reversible swimmer's drag
+    matrices D_i = -L diag(mu_lon, mu_lat, mu_lat L^2 / 12) (eq. 1) give the force map
+    Omega = sum J_i^T D_i J_i, and xi = -Omega_g^-1 Omega_alpha alpha_dot (eqs. 2-6). A pattern is
+    consistent when the links it calls rough move backward (longitudinal velocity <= 0) and
+    the smooth ones forward (>= 0), as in eq. (uLon). Returns a list of (pattern, xi,
+    link velocities [N, 3]) for the consistent patterns; nothing here uses the library's
+    solver, channels or cone maps.
+    """
+    lengths = np.asarray(lengths, dtype=float)
+    alpha_dot = np.asarray(alpha_dot, dtype=float)
+    jac = link_jacobians(lengths, frame, alpha)
+    n = lengths.size
+    consistent = []
+    for code in range(2**n):
+        rough = np.array([(code >> i) & 1 == 1 for i in range(n)])
+        mu = np.array([d.backward if r else d.forward for d, r in zip(drags, rough, strict=True)])
+        lat = np.array([d.lateral for d in drags])
+        diag = -lengths[:, None] * np.stack([mu, lat, lat * lengths**2 / 12], -1)  # [N, 3]
+        omega = np.einsum("nia,ni,nib->ab", jac, diag, jac)  # [3 + m, 3 + m]
+        xi = -np.linalg.solve(omega[:3, :3], omega[:3, 3:] @ alpha_dot)
+        vel = jac @ np.concatenate([xi, alpha_dot])  # [N, 3]
+        tol = 1e-9 * (np.abs(vel).max() + 1e-300)
+        lon = vel[:, 0]
+        if np.all(np.where(rough, lon <= tol, lon >= -tol)):
+            consistent.append((rough, xi, vel))
+    return consistent
