@@ -16,10 +16,10 @@ SYSTEM = scaled_two_link()
 ALPHA = np.concatenate([np.linspace(-1.5, -0.01, 40), np.linspace(0.01, 1.5, 40)])[:, None]
 
 
-def theta_area(lo, hi):
+def area(lo, hi, component=2):
     points = [0.0] if lo < 0 < hi else None
     value, _ = quad_vec(
-        lambda a: motility_difference(SYSTEM, a)[2],
+        lambda a: motility_difference(SYSTEM, a)[component],
         lo,
         hi,
         points=points,
@@ -67,7 +67,8 @@ def test_centred_gait_no_net_rotation_and_moves_forward():
         g = net_displacement(SYSTEM, SineGait(a))
         assert abs(g[2]) < 1e-11
         assert g[0] > 0
-        assert abs(theta_area(-a, a)) < 1e-14
+        assert abs(area(-a, a)) < 1e-14
+        assert area(-a, a, component=0) > 0  # "the area under A^±_x is positive"
 
 
 def test_offset_gait_turns_and_moves_forward():
@@ -76,7 +77,8 @@ def test_offset_gait_turns_and_moves_forward():
     a = 0.5
     g = net_displacement(SYSTEM, SineGait(a, offset=a))
     assert g[0] > 0 and g[2] > 0.01
-    assert theta_area(0.0, 2 * a) > 0
+    assert area(0.0, 2 * a) > 0
+    assert area(0.0, 2 * a, component=0) > 0
 
 
 @settings(max_examples=10, deadline=None)
@@ -85,7 +87,7 @@ def test_rotation_predicted_exactly_by_area(amp, off, phase):
     # Rotations commute in SE(2): theta(T) = int omega dt = int_{amin}^{amax} A^±_theta d alpha,
     # exactly. Exact integration (time, Magnus) vs quadrature in alpha (independent).
     g = net_displacement(SYSTEM, SineGait(amp, offset=off, phase=phase))
-    assert abs(g[2] - theta_area(off - amp, off + amp)) < 1e-10
+    assert abs(g[2] - area(off - amp, off + amp)) < 1e-10
 
 
 def test_prediction_close_but_not_exact_in_translation():

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.optimize import minimize_scalar
 
 from finsler import se2
 from systems import scaled_two_link, viscous_two_link
@@ -53,15 +54,30 @@ def test_no_scales_is_reversible():
 def test_no_scales_lateral_motility_peaks_at_an_interior_bend():
     """Fig. 2(b): |A_y| "peaks when the links are approximately perpendicular".
 
-    Measured here: the peak of |A_y| on (0, pi) is at alpha = 2.13 rad (122 degrees), not at
-    90 degrees; the test checks the part of the claim that holds, an interior peak at a
-    large bend (between 60 and 135 degrees), and pins the measured location.
+    The peak of |A_y| on (0, pi) is at alpha = 2.13 rad (122 degrees), not at 90 degrees; the
+    test checks the part of the claim that holds, an interior peak at a large bend (between
+    60 and 135 degrees). Reference for the location: the same maximisation (bounded Brent) on
+    A_y of the paper's own construction, rebuilt independently of the library
+    (``independent_kinematics.paper_body_velocities``); the library's grid peak must lie
+    within one grid step of it.
     """
+    from independent_kinematics import paper_body_velocities
+
+    def paper_a_y(a):
+        found = paper_body_velocities(
+            VISCOUS.link_lengths, [VISCOUS.drag] * 2, VISCOUS.frame, [a], [1.0]
+        )
+        return found[0][1][1]
+
+    ref = minimize_scalar(paper_a_y, bounds=(0.5, 3.0), method="bounded", options={"xatol": 1e-7})
     alpha = np.linspace(1e-3, np.pi - 1e-3, 4001)[:, None]
     a_y = VISCOUS.body_velocity(alpha, np.ones_like(alpha))[:, 1]
     peak = alpha[np.argmin(a_y), 0]
     assert np.deg2rad(60) < peak < np.deg2rad(135)
-    assert peak == pytest.approx(2.127, abs=2e-3)
+    assert abs(peak - ref.x) <= alpha[1, 0] - alpha[0, 0]
+    assert a_y.min() == pytest.approx(ref.fun, rel=1e-6)
+    # at 90 degrees |A_y| is clearly below its peak (78% of it): "approximately" is loose
+    assert abs(paper_a_y(np.pi / 2)) < 0.9 * abs(ref.fun)
 
 
 def test_no_scales_no_net_displacement_over_a_cycle():
@@ -175,3 +191,14 @@ def test_scaled_reciprocal_gait_moves_forward():
     net = integrate_cycle(SCALED, amplitude=1.0, offset=0.0)
     assert net[0] > 1e-2
     assert abs(net[2]) < 1e-9
+
+
+def test_scaled_gait_in_the_negative_region_moves_forward():
+    """Sec. 3.2: "a gait that always remains in the negative alpha region will have positive
+    g_x": xi_x > 0 at every instant where alpha_dot != 0 (both ramps), and the net x of the
+    cycle is positive (same independent integrator as above)."""
+    t = np.linspace(0.0, 2 * np.pi, 2001)
+    t = t[np.abs(np.cos(t)) > 1e-6]  # alpha_dot = 0 only at the turning points
+    xi = SCALED.body_velocity((-0.8 + 0.5 * np.sin(t))[:, None], (0.5 * np.cos(t))[:, None])
+    assert np.all(xi[:, 0] > 0)
+    assert integrate_cycle(SCALED, amplitude=0.5, offset=-0.8)[0] > 1e-2
