@@ -55,6 +55,7 @@ class ConeFan:
         return np.array([s.start for s in self.sectors])
 
 
+@dataclass(frozen=True)
 class PiecewiseConnection:
     """The connection of an :class:`~finsler.locomotor.AbstractDissipativeLocomotor`.
 
@@ -63,8 +64,7 @@ class PiecewiseConnection:
     system : AbstractDissipativeLocomotor
     """
 
-    def __init__(self, system):
-        self.system = system
+    system: object
 
     def __call__(self, alpha, alpha_dot):
         r"""Body velocity :math:`A(\alpha, \dot\alpha)`, ``shape=[..., 3]``."""

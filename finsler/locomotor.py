@@ -18,7 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._validation import as_float_array, broadcast_batch, check_choice
+from .connection import PiecewiseConnection
 from .dissipation import SOLVERS, ChannelDissipation, ChannelState
+from .metric import PowerMetric
 
 __all__ = ["AbstractDissipativeLocomotor", "AbstractLocomotor", "SolvedState", "check_locomotor"]
 
@@ -51,8 +53,6 @@ class AbstractLocomotor(abc.ABC):
     @property
     def metric(self):
         r"""The Finsler metric :math:`F = \sqrt{P}` induced by dissipation."""
-        from .metric import PowerMetric
-
         return PowerMetric(self)
 
     def check_state(self, alpha, alpha_dot):
@@ -189,6 +189,4 @@ class AbstractDissipativeLocomotor(AbstractLocomotor):
     @property
     def connection(self):
         """The piecewise connection form of this system."""
-        from .connection import PiecewiseConnection
-
         return PiecewiseConnection(self)

@@ -10,6 +10,7 @@ reversible special case :math:`F^2 = v^\top G(\alpha) v`.
 from __future__ import annotations
 
 import abc
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -97,11 +98,16 @@ class RiemannianMetric(AbstractFinslerMetric):
         ``tensor(alpha)`` returns :math:`G(\alpha)`, symmetric positive definite,
         ``shape=[..., m, m]``.
     dim : int
+        Dimension ``m >= 1`` of the shape space.
     """
 
     def __init__(self, tensor, dim: int):
         if not callable(tensor):
             raise TypeError("tensor must be callable: alpha -> array of shape (..., m, m)")
+        if isinstance(dim, bool) or not isinstance(dim, (int, np.integer)):
+            raise TypeError(f"dim must be an int, got {type(dim).__name__}")
+        if dim < 1:
+            raise ValueError(f"dim must be >= 1, got {dim}")
         self._tensor, self._dim = tensor, int(dim)
 
     @property
@@ -116,6 +122,7 @@ class RiemannianMetric(AbstractFinslerMetric):
         return np.sqrt(np.maximum(np.einsum("...i,...ij,...j->...", v, g, v), 0.0))
 
 
+@dataclass(frozen=True)
 class PowerMetric(AbstractFinslerMetric):
     r"""The Finsler metric of dissipated power, :math:`F(\alpha, v) = \sqrt{P(\alpha, v)}`.
 
@@ -126,8 +133,7 @@ class PowerMetric(AbstractFinslerMetric):
     system : AbstractLocomotor
     """
 
-    def __init__(self, system):
-        self.system = system
+    system: object
 
     @property
     def dim(self) -> int:
