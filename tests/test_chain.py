@@ -92,10 +92,13 @@ def test_enumerate_equals_newton(n):
     scale = np.abs(a.body_velocity).max()
     np.testing.assert_allclose(a.body_velocity, b.body_velocity, atol=1e-12 * scale)
     np.testing.assert_allclose(a.power, b.power, rtol=1e-10)
-    assert (
-        chain.drag_pattern(alpha, alpha_dot, "enumerate")
-        == chain.drag_pattern(alpha, alpha_dot, "newton")
-    ).mean() > 0.999
+    # Patterns may differ only on links whose longitudinal velocity is zero to rounding
+    # (either coefficient then gives the same xi); everywhere else they are identical.
+    differ = chain.drag_pattern(alpha, alpha_dot, "enumerate") != chain.drag_pattern(
+        alpha, alpha_dot, "newton"
+    )
+    lon = chain.link_velocities(alpha, alpha_dot)[..., 0]
+    assert np.all(np.abs(lon[differ]) <= 1e-10 * np.abs(lon).max())
 
 
 def test_auto_picks_a_solver_and_agrees():

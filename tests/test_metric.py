@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from finsler import PowerMetric, RiemannianMetric
@@ -36,10 +36,10 @@ def test_fundamental_tensor_equals_cone_tensor_inside_cones(alpha, v):
     stencil = v + h * np.array(
         [[1, 1], [1, -1], [-1, 1], [-1, -1], [2, 0], [0, 2], [-2, 0], [0, -2]]
     )
-    if not np.all(
-        THREE.connection.pattern(np.broadcast_to(alpha, stencil.shape), stencil) == pattern
-    ):
-        return
+    # (assume, not return: a skipped draw is counted as rejected, not silently passed)
+    assume(
+        np.all(THREE.connection.pattern(np.broadcast_to(alpha, stencil.shape), stencil) == pattern)
+    )
     g_fd = metric.fundamental_tensor(alpha, v)
     np.testing.assert_allclose(g_fd, g_exact, rtol=1e-5, atol=1e-7 * np.abs(g_exact).max())
 
