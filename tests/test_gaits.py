@@ -113,11 +113,14 @@ def test_bad_values():
         SineGait(1.0, offset=np.inf)
     with pytest.raises(TypeError, match="amplitude"):
         SineGait("big")
-    with pytest.raises(ValueError, match="equal lengths"):
+    with pytest.raises(
+        ValueError,
+        match=r"per-joint arrays must have equal lengths, got amplitude \(2,\), offset \(1,\), phase \(3,\)",
+    ):
         SineGait([1.0, 2.0], phase=[0.0, 1.0, 2.0])
-    with pytest.raises(ValueError, match="cos"):
+    with pytest.raises(ValueError, match=r"cos must have shape \(n_harmonics, 2\)"):
         FourierGait([0.0, 0.0], [[1.0]], [[1.0]])
-    with pytest.raises(ValueError, match="same shape"):
+    with pytest.raises(ValueError, match="cos and sin must have the same shape"):
         FourierGait([0.0], [[1.0]], [[1.0], [2.0]])
     with pytest.raises(ValueError, match="sin"):
         FourierGait([0.0], [[1.0]], [[np.nan]])
@@ -126,11 +129,11 @@ def test_bad_values():
 
 
 def test_open_waypoint_gaits_rejected():
-    with pytest.raises(ValueError, match="closed"):
+    with pytest.raises(ValueError, match="points must describe a closed path"):
         WaypointGait([0.0, 1.0, 2.0])
-    with pytest.raises(ValueError, match="n >= 3"):
+    with pytest.raises(ValueError, match=r"points must have shape \(n >= 3, m\)"):
         WaypointGait([0.0, 0.0])
-    with pytest.raises(ValueError, match="not all be equal"):
+    with pytest.raises(ValueError, match="points must not all be equal"):
         WaypointGait([0.5, 0.5, 0.5])
     with pytest.raises(ValueError, match="points"):
         WaypointGait([[0.0, 1.0], [np.nan, 0.0], [0.0, 1.0]])

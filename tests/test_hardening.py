@@ -28,7 +28,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import analysis
-from analysis import SineGait, WaypointGait
+from analysis import SineGait, WaypointGait, recording
 from analysis.config import gait_from_spec, system_from_spec
 from analysis.conformance import check_system
 from analysis.sweep import sweep
@@ -405,7 +405,6 @@ def _read_only_dir(tmp_path):
 
 
 def test_unwritable_recording_fails_clearly_and_keeps_results(tmp_path, run):
-    recording = pytest.importorskip("analysis.recording")
     before = {k: np.copy(getattr(run, k)) for k in ("t", "g", "alpha", "power")}
     target = _read_only_dir(tmp_path) / "run.rrd"
     with pytest.raises(recording.RecordingError, match="cannot write the recording") as info:
@@ -417,7 +416,6 @@ def test_unwritable_recording_fails_clearly_and_keeps_results(tmp_path, run):
 
 
 def test_full_disk_recording_fails_clearly(tmp_path, run, monkeypatch):
-    recording = pytest.importorskip("analysis.recording")
     import rerun as rr
 
     def full(*args, **kwargs):
@@ -431,13 +429,11 @@ def test_full_disk_recording_fails_clearly(tmp_path, run, monkeypatch):
 
 
 def test_recordings_pass_rerun_verify(tmp_path, run):
-    recording = pytest.importorskip("analysis.recording")
     rerun = Path(__file__).resolve().parents[1] / ".venv" / "bin" / "rerun"
-    if not rerun.exists():
-        pytest.skip("rerun CLI not installed in .venv")
+    # rerun-sdk (a runtime dependency) installs the CLI; its absence is a failure, not a skip
+    assert rerun.exists(), f"rerun CLI missing at {rerun}"
     helps = subprocess.run([rerun, "rrd", "--help"], capture_output=True, text=True).stdout
-    if "verify" not in helps:
-        pytest.skip("this rerun CLI has no `rrd verify`")
+    assert "verify" in helps, "this rerun CLI has no `rrd verify`"
     for system, gait, name in (
         (S2, G1, "two"),
         (S3, SineGait([1.0, 1.0], phase=[0, 1.5]), "three"),

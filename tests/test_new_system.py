@@ -15,12 +15,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from analysis.conformance import check_system
+from analysis.cost import gait_cost
 from analysis.gaits import SineGait
 from analysis.integrate import net_displacement, trajectory
 from analysis.motility import connection_fan
+from analysis.recording import record_trajectory
 from finsler import AbstractDissipativeLocomotor, ChannelDissipation
 from finsler._validation import as_positive_scalar
 
@@ -164,15 +165,13 @@ def test_trajectory_cost_and_recording(tmp_path):
     traj = trajectory(SYSTEM, GAIT, n_samples=65)
     np.testing.assert_allclose(traj.g[-1], net_displacement(SYSTEM, GAIT), atol=1e-9)
     assert traj.pattern.shape == (65, SYSTEM.nodes) and np.all(traj.power >= 0)
-    cost = pytest.importorskip("analysis.cost")
-    gc = cost.gait_cost(SYSTEM, GAIT)
+    gc = gait_cost(SYSTEM, GAIT)
     assert gc.energy > 0 and gc.metric_length > 0
     # Cauchy-Schwarz: metric length^2 <= period * energy
     assert gc.metric_length**2 <= GAIT.period * gc.energy * (1 + 1e-9)
-    recording = pytest.importorskip("analysis.recording")
-    path = recording.record_trajectory(traj, SYSTEM, tmp_path / "backbone.rrd")
+    path = record_trajectory(traj, SYSTEM, tmp_path / "backbone.rrd")
     assert Path(path).stat().st_size > 0
     rerun = Path(__file__).resolve().parents[1] / ".venv" / "bin" / "rerun"
-    if rerun.exists():
-        out = subprocess.run([rerun, "rrd", "verify", str(path)], capture_output=True, text=True)
-        assert out.returncode == 0, out.stderr
+    assert rerun.exists(), f"rerun CLI (installed by rerun-sdk) missing at {rerun}"
+    out = subprocess.run([rerun, "rrd", "verify", str(path)], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr

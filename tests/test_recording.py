@@ -274,8 +274,7 @@ def test_recorded_pose_after_k_periods_is_the_k_th_power(amplitude, offset, peri
 def test_viewer_loader_accepts_the_file(scaled_run, tmp_path):
     """`rerun rrd verify`: the viewer's own loader reads and interprets every chunk."""
     cli = Path(sys.executable).with_name("rerun")
-    if not cli.exists():
-        pytest.skip("rerun CLI not installed next to the interpreter")
+    assert cli.exists(), f"rerun CLI (installed by rerun-sdk) missing at {cli}"
     system, traj = scaled_run
     path = record_runs({"a": traj, "b": traj}, system, tmp_path / "v.rrd", periods=2)
     done = subprocess.run([str(cli), "rrd", "verify", str(path)], capture_output=True, timeout=120)

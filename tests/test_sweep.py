@@ -83,8 +83,8 @@ def test_thread_pool_equals_in_process():
 @pytest.mark.parametrize("processes", [False, True])
 def test_dask_cluster_equals_in_process(processes):
     """A real Dask cluster on loopback: scheduler + workers, threads or processes."""
-    distributed = pytest.importorskip("distributed")
     import cloudpickle
+    import distributed  # a test dependency (pyproject [test]): missing is a failure
 
     # Workers in other processes cannot import this test module: ship it by value.
     cloudpickle.register_pickle_by_value(sys.modules[__name__])
