@@ -525,8 +525,16 @@ def build_parser() -> argparse.ArgumentParser:
         + ", ".join(f"{k} (default {v:.4g})" for k, v in SWEEP_DEFAULTS.items())
         + ". Values: 1,2,4 or START:STOP:COUNT.",
     )
-    p.add_argument("--param", action="append", metavar="NAME=VALUES", help="a swept parameter")
-    p.add_argument("--measure", choices=_MEASURES, default="cost")
+    p.add_argument(
+        "--param", action="append", metavar="NAME=VALUES", help="a swept parameter (repeatable)"
+    )
+    p.add_argument(
+        "--measure",
+        choices=_MEASURES,
+        default="cost",
+        help="per point: displacement (dx, dy, dtheta), cost (dx, energy, metric length, "
+        "efficiency; default) or best_efficiency (value of the efficiency-optimal gait)",
+    )
     p.add_argument("--workers", type=int, help="run on this many local processes")
     p.add_argument(
         "--dask", metavar="ADDRESS", help="run on a Dask scheduler, e.g. tcp://host:8786"
