@@ -102,3 +102,28 @@ def test_optimize_gait_1d_result_is_consistent():
     assert r.gap == pytest.approx(0.0, abs=1e-6)  # the 1-D optimum is exact
     assert 2 * r.gait.amplitude[0] >= 0.8 - 1e-9
     assert np.isfinite(r.value) and r.value > 0
+
+
+@pytest.mark.parametrize("objective", ["displacement", "efficiency"])
+def test_interval_integrals_against_an_independent_quadrature(objective):
+    """The brute force above shares the library's integrands; this checks them: the optimum's
+    displacement and length equal scipy's adaptive quadrature over [lower, upper] of
+    A^±_x = A+_x - A-_x (analysis.motility_difference) and of F(alpha, +1) + F(alpha, -1)
+    (the PowerMetric's norm), a differently built route, split at the kink alpha = 0."""
+    from scipy.integrate import quad
+
+    from analysis import motility_difference
+
+    system = scaled_two_link()
+    opt = optimize_interval(system, objective, ShapeGrid(1, 1.2, 400), 0.4)
+    points = [0.0] if opt.lower < 0 < opt.upper else None
+
+    def length_density(a):
+        return float(system.metric.norm([a], [1.0]) + system.metric.norm([a], [-1.0]))
+
+    x, _ = quad(lambda a: motility_difference(system, a)[0], opt.lower, opt.upper, points=points)
+    ell, _ = quad(length_density, opt.lower, opt.upper, points=points)
+    assert opt.displacement == pytest.approx(x, rel=1e-9)
+    assert opt.length == pytest.approx(ell, rel=1e-9)
+    want = x if objective == "displacement" else x / ell
+    assert opt.value == pytest.approx(want, rel=1e-9)
