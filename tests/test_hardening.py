@@ -17,6 +17,7 @@ Documented behaviour at the edges (asserted below):
 import collections
 import concurrent.futures
 import os
+import re
 import subprocess
 import tempfile
 import zlib
@@ -316,7 +317,8 @@ def test_invalid_input_names_the_argument(entry, name, call, values):
         try:
             call(value)
         except (ValueError, TypeError) as exc:
-            if name not in str(exc):
+            # as a whole word: a bare substring test passes "g" or "t" for almost any message
+            if not re.search(rf"(?<![A-Za-z0-9_]){re.escape(name)}(?![A-Za-z0-9_])", str(exc)):
                 COUNTS["bad_input_failures"] += 1
                 raise AssertionError(
                     f"{entry}({value!r}): message does not name {name!r}: {exc}"
