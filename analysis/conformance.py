@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from finsler import AbstractDissipativeLocomotor, AbstractLocomotor, ChannelDissipation
+from finsler._validation import as_int
 
 __all__ = ["CheckResult", "ConformanceError", "ConformanceReport", "check_system"]
 
@@ -274,8 +275,7 @@ def check_system(
         raise TypeError(
             f"system must be an AbstractLocomotor instance, got {type(system).__name__}"
         )
-    if isinstance(n_states, bool) or not isinstance(n_states, (int, np.integer)) or n_states < 2:
-        raise ValueError(f"n_states must be an integer >= 2, got {n_states!r}")
+    n_states = as_int(n_states, "n_states", 2)
     if not np.isfinite(alpha_scale) or alpha_scale <= 0:
         raise ValueError(f"alpha_scale must be finite and > 0, got {alpha_scale!r}")
     checks = _GENERIC

@@ -52,7 +52,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from finsler import AbstractDissipativeLocomotor
-from finsler._validation import as_float_array
+from finsler._validation import as_float_array, as_int
 
 from .plots import pattern_label
 
@@ -123,14 +123,6 @@ def _check_planar(system):
         raise ValueError(f"system must have a 2-D shape space, got shape_dim={system.shape_dim}")
 
 
-def _check_resolution(resolution, name="resolution", minimum=8):
-    if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)):
-        raise TypeError(f"{name} must be an integer, got {type(resolution).__name__}")
-    if resolution < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, got {resolution}")
-    return int(resolution)
-
-
 def _unit(angles):
     return np.stack([np.cos(angles), np.sin(angles)], axis=-1)
 
@@ -155,7 +147,7 @@ def fan_grid(system, alpha, resolution: int = 256) -> FanGrid:
     FanGrid
     """
     _check_planar(system)
-    resolution = _check_resolution(resolution)
+    resolution = as_int(resolution, "resolution", 8)
     alpha = as_float_array(alpha, "alpha", trailing=2)
     batch = alpha.shape[:-1]
     flat = alpha.reshape(-1, 2)
@@ -336,7 +328,7 @@ def height_functions(
     HeightFunctions
     """
     a1, a2 = _axis(alpha1, "alpha1"), _axis(alpha2, "alpha2")
-    n_directions = _check_resolution(n_directions, "n_directions", minimum=4)
+    n_directions = as_int(n_directions, "n_directions", 4)
     mesh = np.stack(np.meshgrid(a1, a2, indexing="ij"), axis=-1)
     fan = fan_grid(system, mesh, resolution)
     lin = first_harmonic(fan)

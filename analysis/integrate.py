@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from finsler import AbstractDissipativeLocomotor, check_locomotor, se2
-from finsler._validation import as_float_array, as_positive_scalar
+from finsler._validation import as_float_array, as_int, as_positive_scalar
 
 from .gaits import check_gait
 
@@ -433,8 +433,7 @@ def solve_gait(system, gait, rtol=1e-10, n_grid=64, extra_edges=None) -> GaitSol
     rtol = as_positive_scalar(rtol, "rtol")
     if not _MIN_RTOL <= rtol < 1:
         raise ValueError(f"rtol must be in [{_MIN_RTOL}, 1), got {rtol!r}")
-    if isinstance(n_grid, bool) or not isinstance(n_grid, (int, np.integer)) or n_grid < 4:
-        raise ValueError(f"n_grid must be an integer >= 4, got {n_grid!r}")
+    n_grid = as_int(n_grid, "n_grid", 4)
     period = gait.period
     sw = _Switching(system, gait)
     extra = np.zeros(0) if extra_edges is None else np.asarray(extra_edges, dtype=float)
@@ -549,10 +548,7 @@ def trajectory(system, gait, n_samples=401, rtol=1e-10) -> Trajectory:
     -------
     Trajectory
     """
-    if isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)):
-        raise TypeError(f"n_samples must be an int, got {type(n_samples).__name__}")
-    if n_samples < 2:
-        raise ValueError(f"n_samples must be >= 2, got {n_samples}")
+    n_samples = as_int(n_samples, "n_samples", 2)
     check_locomotor(system)
     check_gait(system, gait)
     t = np.linspace(0.0, gait.period, n_samples)

@@ -35,7 +35,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from finsler import AbstractLocomotor, se2
-from finsler._validation import as_positive_scalar, check_choice
+from finsler._validation import as_int, as_positive_scalar, check_choice
 
 from .gaits import AbstractGait, FourierGait, check_gait
 
@@ -51,14 +51,6 @@ __all__ = [
 
 OBJECTIVES = ("displacement", "efficiency")
 MODELS = ("first_order", "exact")
-
-
-def _check_int(value, name, minimum):
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name} must be an integer, got {type(value).__name__}")
-    if value < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, got {value}")
-    return int(value)
 
 
 def fit_fourier(gait: AbstractGait, n_harmonics: int = 4, n_samples: int = 256) -> FourierGait:
@@ -80,8 +72,8 @@ def fit_fourier(gait: AbstractGait, n_harmonics: int = 4, n_samples: int = 256) 
     """
     if not isinstance(gait, AbstractGait):
         raise TypeError(f"gait must be an AbstractGait, got {type(gait).__name__}")
-    n_harmonics = _check_int(n_harmonics, "n_harmonics", 1)
-    n_samples = _check_int(n_samples, "n_samples", 2 * n_harmonics + 1)
+    n_harmonics = as_int(n_harmonics, "n_harmonics", 1)
+    n_samples = as_int(n_samples, "n_samples", 2 * n_harmonics + 1)
     t = gait.period * np.arange(n_samples) / n_samples
     coef = np.fft.rfft(gait(t), axis=0) / n_samples  # [n//2 + 1, m]
     k = slice(1, n_harmonics + 1)
@@ -135,7 +127,7 @@ def turning_number(gait: AbstractGait, n_samples: int = 4096) -> float:
         raise TypeError(f"gait must be an AbstractGait, got {type(gait).__name__}")
     if gait.dim != 2:
         raise ValueError(f"gait must be planar (dim 2), got dim {gait.dim}")
-    n_samples = _check_int(n_samples, "n_samples", 8)
+    n_samples = as_int(n_samples, "n_samples", 8)
     v = gait.velocity(gait.period * np.arange(n_samples + 1) / n_samples)
     angle = np.unwrap(np.arctan2(v[:, 1], v[:, 0]))
     return float((angle[-1] - angle[0]) / (2 * np.pi))
@@ -172,7 +164,7 @@ def gait_objective(
     float
     """
     _check_problem(system, gait, objective, model)
-    n_samples = _check_int(n_samples, "n_samples", 8)
+    n_samples = as_int(n_samples, "n_samples", 8)
     t = gait.period * (np.arange(n_samples) + 0.5) / n_samples
     alpha, alpha_dot = gait.state(t)
     return _evaluate(system, alpha, alpha_dot, gait.period / n_samples, objective, model)
@@ -261,9 +253,9 @@ def local_optimize(
     LocalOptimum
     """
     _check_problem(system, initial_gait, objective, model)
-    n_harmonics = _check_int(n_harmonics, "n_harmonics", 1)
-    n_samples = _check_int(n_samples, "n_samples", 4 * n_harmonics + 2)
-    max_iterations = _check_int(max_iterations, "max_iterations", 1)
+    n_harmonics = as_int(n_harmonics, "n_harmonics", 1)
+    n_samples = as_int(n_samples, "n_samples", 4 * n_harmonics + 2)
+    max_iterations = as_int(max_iterations, "max_iterations", 1)
     tolerance = as_positive_scalar(tolerance, "tolerance")
     start = fit_fourier(initial_gait, n_harmonics)
     sampler = _Sampler(n_harmonics, system.shape_dim, start.period, n_samples)

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from finsler._validation import as_positive_scalar
+from finsler._validation import as_int, as_positive_scalar
 
 from .gaits import AbstractGait
 
@@ -55,9 +55,7 @@ class SerpenoidGait(AbstractGait):
     direction: int = 1
 
     def __post_init__(self):
-        n = self.n_joints
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-            raise ValueError(f"n_joints must be an integer >= 1, got {n!r}")
+        object.__setattr__(self, "n_joints", as_int(self.n_joints, "n_joints", 1))
         for name in ("link_length", "wavenumber", "period"):
             object.__setattr__(self, name, as_positive_scalar(getattr(self, name), name))
         slope = float(self.slope)

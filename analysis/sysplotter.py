@@ -51,7 +51,7 @@ import numpy as np
 import scipy.io
 
 from finsler import check_locomotor
-from finsler._validation import as_float_array, as_positive_scalar
+from finsler._validation import as_float_array, as_int, as_positive_scalar
 from systems import FRAMES, LinkChain, ScaledDrag, ViscousDrag
 
 __all__ = [
@@ -286,12 +286,7 @@ def gait_struct(gait, n_samples: int = 200, trajectory=None) -> dict:
     """
     period = as_positive_scalar(gait.period, "gait.period")
     if trajectory is None:
-        if (
-            isinstance(n_samples, bool)
-            or not isinstance(n_samples, (int, np.integer))
-            or n_samples < 2
-        ):
-            raise ValueError(f"n_samples must be an integer >= 2, got {n_samples!r}")
+        n_samples = as_int(n_samples, "n_samples", 2)
         t = np.linspace(0.0, period, n_samples)
         alpha = np.asarray(gait(t)).reshape(t.size, -1)
     else:

@@ -12,6 +12,7 @@ import numpy as np
 
 __all__ = [
     "as_float_array",
+    "as_int",
     "as_positive_scalar",
     "broadcast_batch",
     "check_choice",
@@ -63,6 +64,23 @@ def as_positive_scalar(value, name: str) -> float:
     if not np.isfinite(out) or out <= 0.0:
         raise ValueError(f"{name} must be finite and > 0, got {value!r}")
     return out
+
+
+def as_int(value, name: str, minimum: int | None = None) -> int:
+    """Return ``value`` as an ``int``, or raise naming ``name``.
+
+    Raises
+    ------
+    TypeError
+        ``value`` is not an integer (bool and integral floats such as ``2.0`` included).
+    ValueError
+        ``value < minimum``.
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"{name} must be an integer, got {type(value).__name__}")
+    if minimum is not None and value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
 
 
 def broadcast_batch(*named_arrays):

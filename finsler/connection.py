@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validation import as_float_array
+from ._validation import as_float_array, as_int
 
 __all__ = ["ConeFan", "PiecewiseConnection", "Sector"]
 
@@ -138,12 +138,7 @@ class PiecewiseConnection:
         alpha = as_float_array(alpha, "alpha", trailing=2)
         if alpha.ndim != 1:
             raise ValueError(f"alpha must be one shape of shape (2,), got {alpha.shape}")
-        if (
-            isinstance(resolution, bool)
-            or not isinstance(resolution, (int, np.integer))
-            or resolution < 8
-        ):
-            raise ValueError(f"resolution must be an integer >= 8, got {resolution!r}")
+        resolution = as_int(resolution, "resolution", 8)
         angles = np.linspace(0.0, 2 * np.pi, resolution, endpoint=False)
         pats = self._patterns_at(alpha, angles)
         change = np.flatnonzero(np.any(pats != np.roll(pats, -1, axis=0), axis=1))

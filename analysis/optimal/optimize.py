@@ -8,12 +8,10 @@ r"""``optimize_gait``: globally optimal gaits with a certified gap (issue 4, MAT
 
 from __future__ import annotations
 
-import numpy as np
-
 from analysis.gaits import SineGait, WaypointGait
 from analysis.local_optimizer import fit_fourier
 from finsler import AbstractDissipativeLocomotor
-from finsler._validation import as_positive_scalar
+from finsler._validation import as_int, as_positive_scalar
 
 from .extract import best_stroke, level_set_loops, signed_area
 from .interval import optimize_interval
@@ -112,9 +110,8 @@ def optimize_gait(
         max_length = as_positive_scalar(max_length, "max_length")
     if not isinstance(refine, bool):
         raise TypeError(f"refine must be a bool, got {type(refine).__name__}")
-    for name, value in (("n_harmonics", n_harmonics), ("refine_iterations", refine_iterations)):
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-            raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+    n_harmonics = as_int(n_harmonics, "n_harmonics", 1)
+    refine_iterations = as_int(refine_iterations, "refine_iterations", 1)
     if m == 1:
         if min_area or max_length is not None:
             raise ValueError("min_area and max_length apply to 2-D shape spaces; use min_amplitude")
