@@ -8,8 +8,9 @@ then evaluated on the exact dynamics), the optimum among gaits of amplitude at l
 0.5 rad, and, for comparison, the efficiency of the plain sine gait of amplitude 1 rad.
 With scales the unconstrained optimum is *degenerate*: a vanishingly small oscillation
 about the best shape (both displacement and metric length are first order in the
-amplitude, so their ratio is largest in the limit); the CSV flags it. The grid runs through :func:`analysis.sweep.sweep`, so it can
-run in this process, on local processes, or on a Dask cluster without changing the code::
+amplitude, so their ratio is largest in the limit); the CSV flags it. The grid runs
+through :func:`analysis.sweep.sweep`, so it can run in this process, on local processes,
+or on a Dask cluster without changing the code::
 
     .venv/bin/python docs/sweep_example.py                 # in-process
     .venv/bin/python docs/sweep_example.py --workers 2     # local processes
@@ -24,17 +25,13 @@ import argparse
 import concurrent.futures
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure  # draws and saves without pyplot or a GUI backend
 
-matplotlib.use("Agg")
-
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-
-from analysis import SineGait, gait_cost  # noqa: E402
-from analysis.optimal import optimize_gait  # noqa: E402
-from analysis.sweep import sweep  # noqa: E402
-from analysis.sysplotter import link_chain_from_sysplotter  # noqa: E402
+from analysis import SineGait, gait_cost
+from analysis.optimal import optimize_gait
+from analysis.sweep import sweep
+from analysis.sysplotter import link_chain_from_sysplotter
 
 HERE = Path(__file__).resolve().parent
 MIN_AMPLITUDE = 0.5  # rad, half-width of the swept interval for the "wide" optimum
