@@ -14,11 +14,6 @@ import numpy as np
 SYM_INDEX = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
 
 
-def sym_outer(t):
-    """Packed ``t tᵀ`` for ``t`` of shape ``(3, N)``: returns ``(6, N)``."""
-    return np.stack([t[i] * t[j] for i, j in SYM_INDEX])
-
-
 def sym_matvec(m, x):
     """``M x`` for packed ``m`` ``(6, N)`` and ``x`` ``(3, N)``."""
     a, b, c, d, e, f = m
