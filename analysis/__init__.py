@@ -1,6 +1,6 @@
 """Analyses of locomotor systems: connections, gaits, displacement, cost, optimal gaits, output."""
 
-from .conformance import ConformanceError, check_system
+from .conformance import CheckResult, ConformanceError, ConformanceReport, check_system
 from .cost import GaitCost, gait_cost
 from .gaits import AbstractGait, FourierGait, SineGait, WaypointGait
 from .height import FanGrid, HeightFunctions, fan_grid, first_harmonic, height_functions
@@ -24,7 +24,9 @@ from .sysplotter import export_mat, link_chain_from_sysplotter, read_connection,
 
 __all__: list[str] = [
     "AbstractGait",
+    "CheckResult",
     "ConformanceError",
+    "ConformanceReport",
     "FanGrid",
     "FourierGait",
     "GaitCost",

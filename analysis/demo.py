@@ -10,6 +10,8 @@ import importlib.util
 import sys
 from pathlib import Path
 
+__all__ = ["load_paper", "main"]
+
 ROOT = Path(__file__).resolve().parents[1]
 
 

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = ["SYM_INDEX", "spd_solve", "sym_inverse", "sym_matvec", "sym_solve"]
+
 # (row, col) of each packed entry of a symmetric 3×3 matrix.
 SYM_INDEX = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
 

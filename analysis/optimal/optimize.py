@@ -20,7 +20,7 @@ from .refine import exact_objective, refine_gait
 from .relaxation import sample_relaxation_data, solve_orientations
 from .result import OptimalGait, relative_gap
 
-__all__ = ["DEFAULT_GRID", "optimize_gait"]
+__all__ = ["DEFAULT_GRID", "first_order_objective", "optimize_gait"]
 
 #: Default cells per axis.
 DEFAULT_GRID = {1: 1024, 2: 48}
