@@ -26,8 +26,10 @@ def count_states(system, gait):
 
         return counted
 
-    system.solve = wrap(system.solve)  # exact solutions (samples, quadrature nodes)
-    system.dissipation = wrap(system.dissipation)  # cone rates (switch location)
+    # Instance-level wrappers, set past the frozen dataclass: solve gives the exact solutions
+    # (samples, quadrature nodes), dissipation the cone rates (switch location).
+    object.__setattr__(system, "solve", wrap(system.solve))
+    object.__setattr__(system, "dissipation", wrap(system.dissipation))
     net_displacement(system, gait, rtol=1e-10)
     return counts
 

@@ -16,6 +16,7 @@ link's x-axis points toward the head; joint ``k`` has angle
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -40,8 +41,13 @@ def _apply(matrix, x):
     return np.einsum("ij,jn->in", matrix, x)
 
 
+@dataclass(frozen=True, eq=False, repr=False)
 class LinkChain(AbstractDissipativeLocomotor):
     """A planar chain of ``N ≥ 2`` links with per-unit-length drag.
+
+    A frozen dataclass: the fixed matrices of the body frame and the channel coefficients
+    are derived once from the three parameters, so the parameters cannot change under them
+    (use :func:`dataclasses.replace` for a variant).
 
     Parameters
     ----------
@@ -60,18 +66,22 @@ class LinkChain(AbstractDissipativeLocomotor):
     (3,)
     """
 
-    def __init__(self, link_lengths, drag=None, frame="com-mean"):
-        lengths = as_float_array(link_lengths, "link_lengths")
+    link_lengths: np.ndarray
+    drag: object = None
+    frame: str | int = "com-mean"
+
+    def __post_init__(self):
+        lengths = as_float_array(self.link_lengths, "link_lengths")
         if lengths.ndim != 1:
             raise ValueError(f"link_lengths must be a 1-D sequence, got shape {lengths.shape}")
         if lengths.size < 2:
             raise ValueError(f"link_lengths must name at least 2 links, got {lengths.size}")
         if np.any(lengths <= 0):
             raise ValueError("link_lengths must all be > 0")
-        self.link_lengths = lengths
-        self.link_lengths.setflags(write=False)
+        lengths = lengths.copy()  # read-only below; the caller's array stays writable
+        lengths.setflags(write=False)
         n = lengths.size
-        drag = ViscousDrag() if drag is None else drag
+        drag = ViscousDrag() if self.drag is None else self.drag
         if isinstance(drag, _DRAG_TYPES):
             drags = (drag,) * n
         elif isinstance(drag, Sequence) and not isinstance(drag, str):
@@ -85,16 +95,20 @@ class LinkChain(AbstractDissipativeLocomotor):
                 f"drag must be a ViscousDrag/ScaledDrag or a sequence of them, got "
                 f"{type(drag).__name__}"
             )
-        self.drag = drag
-        self._drags = drags
-        self.frame = self._check_frame(frame, n)
+        frame = self._check_frame(self.frame, n)
         L = lengths
         lat = np.array([d.lateral for d in drags])
-        self._forward = np.concatenate([L * [d.forward for d in drags], L * lat, lat * L**3 / 12])
-        self._backward = np.concatenate([L * [d.backward for d in drags], L * lat, lat * L**3 / 12])
-        self._phi_map, self._centre_map = self._frame_maps(
-            *self._frame_spec(self.frame, lengths), lengths
-        )
+        phi_map, centre_map = self._frame_maps(*self._frame_spec(frame, lengths), lengths)
+        forward = np.concatenate([L * [d.forward for d in drags], L * lat, lat * L**3 / 12])
+        backward = np.concatenate([L * [d.backward for d in drags], L * lat, lat * L**3 / 12])
+        set_field = object.__setattr__  # frozen: fields and derived arrays are set once, here
+        set_field(self, "link_lengths", lengths)
+        set_field(self, "drag", drag)
+        set_field(self, "frame", frame)
+        set_field(self, "_forward", forward)
+        set_field(self, "_backward", backward)
+        set_field(self, "_phi_map", phi_map)
+        set_field(self, "_centre_map", centre_map)
 
     # ------------------------------------------------------------------ set-up
     @staticmethod
