@@ -56,10 +56,6 @@ def _error_line(exc) -> str:
 
 
 # ---------------------------------------------------------------------- helpers
-def _system(spec):
-    return system_from_spec(spec)
-
-
 def _file_gait(spec):
     """The ``[gait]`` table of a config file, or an empty one."""
     if Path(spec).suffix in (".toml", ".json"):
@@ -118,7 +114,7 @@ def _vector(v):
 
 # ---------------------------------------------------------------------- connection
 def _cmd_connection(args):
-    system = _system(args.system)
+    system = system_from_spec(args.system)
     m = system.shape_dim
     lo, hi = args.range
     if not lo < hi:
@@ -208,7 +204,7 @@ def _fan_grid(system, axis, path):
 def _cmd_gait(args):
     from analysis.cost import gait_cost
 
-    system = _system(args.system)
+    system = system_from_spec(args.system)
     gait = _gait(args, system)
     cost = gait_cost(system, gait)
     result = {
@@ -247,7 +243,7 @@ def _cmd_gait(args):
 def _cmd_optimize(args):
     from analysis.optimal import optimize_gait
 
-    system = _system(args.system)
+    system = system_from_spec(args.system)
     options = {
         k: getattr(args, k)
         for k in ("joint_limit", "grid", "max_length")

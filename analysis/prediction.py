@@ -61,10 +61,6 @@ def motility_integral(system, alpha_min, alpha_max, rtol=1e-10):
     return _integral(solve_gait(system, sweep, rtol))
 
 
-def _pre_exponential(system, gait, rtol):
-    return _integral(solve_gait(system, gait, rtol))
-
-
 def predicted_displacement(system, gait, rtol=1e-10):
     r"""The paper's prediction :math:`\exp\oint_\Gamma A(\alpha, d\alpha)`, ``shape=[3]``.
 
@@ -80,7 +76,7 @@ def predicted_displacement(system, gait, rtol=1e-10):
     rtol : float
         Quadrature tolerance.
     """
-    return se2.exp(_pre_exponential(system, gait, rtol))
+    return se2.exp(_integral(solve_gait(system, gait, rtol)))
 
 
 @dataclass(frozen=True)
