@@ -7,7 +7,8 @@ properties compare the solver with itself under a transformation of its input.
 """
 
 import numpy as np
-from hypothesis import given, settings
+import pytest
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from independent_kinematics import drag_wrenches, link_frame_velocities, link_world_velocities
 
@@ -157,3 +158,54 @@ def test_batched_equals_one_at_a_time(chain, data):
             got, want = getattr(batched, name)[i], getattr(single, name)
             assert got.shape == want.shape
             np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-14 * (1 + np.abs(want).max()))
+
+
+@settings(max_examples=10, deadline=None)
+@given(
+    chains(max_links=4),
+    st.sampled_from(list(FRAMES)),
+    st.lists(st.floats(0.2, 1.0), min_size=3, max_size=3),
+    st.lists(st.floats(-0.5, 0.5), min_size=3, max_size=3),
+    st.lists(st.floats(0.0, 2 * np.pi), min_size=3, max_size=3),
+)
+def test_net_world_motion_of_a_link_over_a_gait_does_not_depend_on_body_frame(
+    chain, other_frame, amp, off, phase
+):
+    """Integrated over a whole gait: the net motion of each link, expressed in that link's own
+    initial frame, p_k^-1 g(T) p_k (p_k = link pose in the body frame at alpha(0)), is the
+    same for every choice of body frame (the body frames differ by a shape-dependent
+    transform, which returns to its start after a period)."""
+    from analysis import SineGait, net_displacement
+    from finsler import se2
+
+    # Isotropic drag on every link is left to the explicit test below (it moves nowhere and
+    # exposed a convergence failure of net_displacement).
+    assume(not all(d.forward == d.backward == d.lateral for d in drags_of(chain)))
+    m = chain.shape_dim
+    gait = SineGait(amp[:m], offset=off[:m], phase=phase[:m])
+    other = LinkChain(chain.link_lengths, chain.drag, other_frame)
+    alpha0 = gait(0.0)
+    moves = []
+    for system in (chain, other):
+        p = system.link_poses(alpha0)  # [N, 3]
+        g = net_displacement(system, gait)
+        moves.append(se2.compose(se2.compose(se2.inverse(p), g), p))
+    scale = np.abs(moves[0][:, :2]).max() + 1e-3
+    np.testing.assert_allclose(moves[0][:, :2], moves[1][:, :2], atol=1e-8 * scale)
+    np.testing.assert_allclose(se2.wrap_angle(moves[0][:, 2] - moves[1][:, 2]), 0.0, atol=1e-9)
+
+
+@pytest.mark.xfail(
+    raises=RuntimeError,
+    strict=True,
+    reason="library bug (reported): net_displacement's relative error control never converges "
+    "when the motion is identically zero (isotropic two-link chain); remove this mark once fixed",
+)
+def test_isotropic_two_link_chain_goes_nowhere():
+    """Closed form: isotropic drag (lateral = longitudinal) keeps the length-weighted centroid
+    fixed (sum L_i v_i = 0), and the mirror symmetry of two equal links keeps their mean
+    angle fixed, so the com-mean frame does not move at all and g(T) = 0."""
+    from analysis import SineGait, net_displacement
+
+    chain = LinkChain([1.0, 1.0], ViscousDrag(1.0, 1.0))
+    np.testing.assert_allclose(net_displacement(chain, SineGait(1.0)), 0.0, atol=1e-12)
