@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from finsler._validation import as_int, as_positive_scalar
+from finsler._validation import as_float_array, as_int, as_positive_scalar
 
 from .gaits import AbstractGait
 
@@ -58,10 +58,10 @@ class SerpenoidGait(AbstractGait):
         object.__setattr__(self, "n_joints", as_int(self.n_joints, "n_joints", 1))
         for name in ("link_length", "wavenumber", "period"):
             object.__setattr__(self, name, as_positive_scalar(getattr(self, name), name))
-        slope = float(self.slope)
-        if not np.isfinite(slope):
-            raise ValueError(f"slope must be finite, got {self.slope!r}")
-        object.__setattr__(self, "slope", slope)
+        slope = as_float_array(self.slope, "slope")
+        if slope.ndim != 0:
+            raise ValueError(f"slope must be a scalar, got shape {slope.shape}")
+        object.__setattr__(self, "slope", float(slope))
         if self.direction not in (1, -1) or isinstance(self.direction, bool):
             raise ValueError(f"direction must be +1 or -1, got {self.direction!r}")
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validation import as_float_array, broadcast_batch
+from ._validation import as_float_array, as_int, as_positive_scalar, broadcast_batch
 
 __all__ = ["AbstractFinslerMetric", "PowerMetric", "RiemannianMetric"]
 
@@ -43,7 +43,7 @@ class AbstractFinslerMetric(abc.ABC):
         A reversible metric gives 1.
         """
         alpha = as_float_array(alpha, "alpha", trailing=self.dim)
-        dirs = _unit_directions(self.dim, n_directions)
+        dirs = _unit_directions(self.dim, as_int(n_directions, "n_directions", 1))
         a = alpha[..., None, :]
         ratio = self.norm(a, dirs) / self.norm(a, -dirs)
         return np.max(ratio, axis=-1)
@@ -63,7 +63,7 @@ class AbstractFinslerMetric(abc.ABC):
         alpha = as_float_array(alpha, "alpha", trailing=m)
         v = as_float_array(v, "v", trailing=m)
         (alpha, v), _ = broadcast_batch(("alpha", alpha, 1), ("v", v, 1))
-        h = rel_step * np.linalg.norm(v, axis=-1, keepdims=True)
+        h = as_positive_scalar(rel_step, "rel_step") * np.linalg.norm(v, axis=-1, keepdims=True)
         if np.any(h == 0):
             raise ValueError("v must be non-zero: the fundamental tensor is not defined at v = 0")
         eye = np.eye(m)
