@@ -102,9 +102,18 @@ class _BadShape(_Toy):
     ],
 )
 def test_broken_systems_are_caught(system, failing):
+    """Each defect is caught by the check made for it (``primary``; the listed others
+    may fail too), and by no unrelated check."""
     report = check_system(system, raise_on_failure=False)
     names = {r.name for r in report.failures}
-    assert names and names <= failing, str(report)
+    primary = {
+        _NotHomogeneous: "physics",
+        _NegativePower: "physics",
+        _Unvalidated: "bad_input",
+        _Random: "determinism",
+        _BadShape: "single_state",
+    }[type(system)]
+    assert primary in names and names <= failing, str(report)
     with pytest.raises(ConformanceError, match="FAIL"):
         check_system(system)
 
