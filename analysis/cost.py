@@ -8,8 +8,9 @@ Over one period, with the dissipated power :math:`P(\alpha, \dot\alpha)` and the
 
 with equality for constant power. Both are integrated with the same switch-located
 Gauss–Legendre rule as the displacement (:func:`~analysis.solve_gait`); the step control
-watches the displacement only, and on the test gaits the energy and length agree with a run at
-``rtol=1e-13`` to better than 1e-11 relative at the default ``rtol=1e-10``. Because :math:`F` is
+watches the displacement only; at the default ``rtol=1e-10`` the energy and length agree with a
+run at ``rtol=1e-13`` to about 1e-11 relative (measured: 1.4e-11 and 7e-12 for a unit circle
+gait on ``scaled_three_link()``, 2e-16 and 5e-12 for ``SineGait(1.0)`` on ``scaled_two_link()``). Because :math:`F` is
 not reversible in general, the reversed gait can cost differently; :func:`gait_cost` reports both.
 """
 
