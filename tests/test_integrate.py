@@ -151,6 +151,12 @@ def test_cluster_of_close_switches_is_resolved():
     sol = solve_gait(system, gait, rtol=1e-6)
     cluster = sol.switch_times[(sol.switch_times > 1.18) & (sol.switch_times < 1.22)]
     assert cluster.size == 3
+    # Brute force for the 3: patterns sampled every 1e-6 s on [1.18, 1.22] change 3 times.
+    t = np.linspace(1.18, 1.22, 40001)
+    pattern = system.drag_pattern(*gait.state(t))
+    changes = t[1:][np.any(pattern[1:] != pattern[:-1], axis=1)]
+    assert changes.size == 3
+    np.testing.assert_allclose(changes, cluster, atol=2e-6)
     assert np.max(np.abs(sol.displacement - rk4_fixed(system, gait, 20000))) < 1e-7
 
 
@@ -305,6 +311,16 @@ def test_two_dimensional_waypoint_gait_matches_dop853():
     sol = solve_gait(system, gait)
     assert np.allclose(sol.displacement, ref, atol=1e-10)
     assert sol.switch_times.size == 7  # 3 velocity jumps + 4 located pattern switches
+    # Brute force for the 4: drag patterns sampled on a fine grid change 4 times inside the
+    # legs (not counting the corners), each next to a located switch.
+    t = np.linspace(0.0, 2 * np.pi, 40001)[1:-1]
+    t = t[np.abs(np.mod(t, np.pi / 2)) > 1e-9]
+    pattern = system.drag_pattern(*gait.state(t))
+    leg = np.floor(t / (np.pi / 2))
+    inside = np.any(pattern[1:] != pattern[:-1], axis=1) & (leg[1:] == leg[:-1])
+    located = sol.switch_times[np.abs(np.mod(sol.switch_times, np.pi / 2)) > 1e-9]
+    assert inside.sum() == located.size == 4
+    np.testing.assert_allclose(t[1:][inside], located, atol=2 * (t[1] - t[0]))
 
 
 def test_trajectory_consistent_with_net_displacement():
