@@ -64,6 +64,12 @@ def test_three_link_fan_has_six_sectors_at_generic_shapes(alpha):
     fan = THREE.connection.fan(alpha)
     assert len(fan.sectors) == 6
     assert np.all(np.diff(fan.boundaries) > 0)
+    # Brute force: the drag pattern at 20000 directions around the circle changes 6 times.
+    th = np.linspace(0.0, 2 * np.pi, 20000, endpoint=False)
+    pats = THREE.drag_pattern(
+        np.broadcast_to(alpha, (th.size, 2)), np.stack([np.cos(th), np.sin(th)], -1)
+    )
+    assert np.sum(np.any(pats != np.roll(pats, 1, axis=0), axis=1)) == 6
     total = sum(s.stop - s.start for s in fan.sectors)
     assert total == pytest.approx(2 * np.pi, abs=1e-12)
     for i, sector in enumerate(fan.sectors):
