@@ -5,6 +5,7 @@ or an independent quadrature in alpha (scipy's adaptive Gauss-Kronrod on A^±).
 """
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad_vec
@@ -97,3 +98,29 @@ def test_prediction_close_but_not_exact_in_translation():
         pred = compare_prediction(SYSTEM, SineGait(a, offset=o))
         assert 1e-6 < pred.relative_error < 0.05
         assert abs(pred.error[2]) < 1e-12
+
+
+def test_y_displacement_comes_only_from_x_and_theta_motion():
+    """Sec. 4 footnote: "The only source of y displacement is from combinations of x and theta
+    motion over the course of a gait". Independent fixed-step integrator (product of 8000
+    midpoint exponentials of the exact body velocity) with components switched off: without
+    omega the net y vanishes (A+_y = A-_y, so the y velocity alone integrates to zero);
+    without v_y the net y is unchanged to within 1% (it is made by x and theta)."""
+    from finsler import se2
+
+    def net(amplitude, keep):
+        n = 8000
+        t = (np.arange(n) + 0.5) * (2 * np.pi / n)
+        xi = SYSTEM.body_velocity(
+            (amplitude * np.sin(t))[:, None], (amplitude * np.cos(t))[:, None]
+        ) * np.array(keep, dtype=float)
+        g = np.zeros(3)
+        for step in se2.exp(xi * (2 * np.pi / n)):
+            g = se2.compose(g, step)
+        return g
+
+    for amplitude in (1.0, 1.5):
+        y = net(amplitude, [1, 1, 1])[1]
+        assert abs(y) > 1e-4
+        assert abs(net(amplitude, [1, 1, 0])[1]) < 1e-12
+        assert net(amplitude, [1, 0, 1])[1] == pytest.approx(y, rel=0.01)
