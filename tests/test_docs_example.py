@@ -41,3 +41,24 @@ def test_committed_figure_and_table_exist():
     table = (PATH.parent / "sweep_drag_ratio.csv").read_text().splitlines()
     assert table[0].startswith("drag_ratio,drag_bw_ratio,best_efficiency") and len(table) == 21
     assert (PATH.parent / "sweep_drag_ratio.png").stat().st_size > 10_000
+
+
+@pytest.mark.xfail(
+    raises=AssertionError,
+    strict=True,
+    reason="docs/sweep_drag_ratio.csv is stale (reported): wide_efficiency at (2, 4) is "
+    "0.21160 in the file, 0.21140 recomputed after the optimizer's quadrature change; "
+    "regenerate it with docs/sweep_example.py and remove this mark",
+)
+def test_committed_table_is_what_the_code_computes(example):
+    """The committed CSV is not a stale artefact: a row recomputed now gives its numbers."""
+    import csv
+
+    with (PATH.parent / "sweep_drag_ratio.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    row = next(
+        r for r in rows if float(r["drag_ratio"]) == 2.0 and float(r["drag_bw_ratio"]) == 4.0
+    )
+    r = example.best_efficiency(2.0, 4.0)
+    for key in ("best_efficiency", "best_bound", "wide_efficiency", "sine_efficiency"):
+        assert float(row[key]) == pytest.approx(r[key], rel=1e-6), key
