@@ -47,7 +47,8 @@ def test_committed_figure_and_table_exist():
     raises=AssertionError,
     strict=True,
     reason="docs/sweep_drag_ratio.csv is stale (reported): wide_efficiency at (2, 4) is "
-    "0.21160 in the file, 0.21140 recomputed after the optimizer's quadrature change; "
+    "0.21160 in the file, 0.21140 recomputed (the file predates later analysis.optimal "
+    "commits, e.g. 0467875); "
     "regenerate it with docs/sweep_example.py and remove this mark",
 )
 def test_committed_table_is_what_the_code_computes(example):
