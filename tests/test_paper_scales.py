@@ -114,3 +114,14 @@ def test_main_writes_figures_and_claims_even_when_the_recording_fails(tmp_path, 
         image = matplotlib.image.imread(p)
         assert image.shape[0] > 400 and image.shape[1] > 800
         assert image[..., :3].std() > 0.05  # not blank
+
+
+def test_committed_claims_are_what_the_code_computes(tmp_path, claims, rows):
+    """papers/scales_and_locomotion/CLAIMS.md is not stale: regenerating it now gives the
+    committed text exactly (every number in it was computed by the current code)."""
+    from pathlib import Path
+
+    path = tmp_path / "CLAIMS.md"
+    run.write_claims(path, claims, rows)
+    committed = Path(run.__file__).with_name("CLAIMS.md").read_text(encoding="utf-8")
+    assert path.read_text(encoding="utf-8") == committed
