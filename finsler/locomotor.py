@@ -118,9 +118,16 @@ class AbstractDissipativeLocomotor(AbstractLocomotor):
         """Channels at validated flat states ``alpha``, ``alpha_dot`` (``shape=[N, m]``)."""
         return self.dissipation(alpha).at(alpha_dot.T)
 
-    def _solve_flat(self, alpha, alpha_dot, solver, outputs):
-        """Solve flat states block by block; ``outputs`` names what to return."""
+    def _solve(self, alpha, alpha_dot, solver, outputs):
+        """Validate, then solve block by block; ``outputs`` names the arrays to return.
+
+        Only the named outputs are allocated (the channel rates of 10^6 states of a long
+        chain are hundreds of MB), and the body velocity alone skips the rates entirely.
+        """
+        alpha, alpha_dot, batch = self.check_state(alpha, alpha_dot)
         check_choice(solver, "solver", SOLVERS)
+        m = self.shape_dim
+        alpha, alpha_dot = alpha.reshape(-1, m), alpha_dot.reshape(-1, m)
         n = alpha.shape[0]
         out = {}
         for start in range(0, max(n, 1), CHUNK):
@@ -140,22 +147,12 @@ class AbstractDissipativeLocomotor(AbstractLocomotor):
                 if name not in out:
                     out[name] = np.empty((n,) + part.shape[1:])
                 out[name][block] = part
-        return out
+        return tuple(out[name].reshape(batch + out[name].shape[1:]) for name in outputs)
 
     def solve(self, alpha, alpha_dot, solver: str = "auto") -> SolvedState:
         """Exact minimiser of the dissipation at each state (see :class:`SolvedState`)."""
-        alpha, alpha_dot, batch = self.check_state(alpha, alpha_dot)
-        m = self.shape_dim
-        out = self._solve_flat(
-            alpha.reshape(-1, m),
-            alpha_dot.reshape(-1, m),
-            solver,
-            ("body_velocity", "rates", "power"),
-        )
         return SolvedState(
-            out["body_velocity"].reshape(batch + (3,)),
-            out["rates"].reshape(batch + out["rates"].shape[-1:]),
-            out["power"].reshape(batch),
+            *self._solve(alpha, alpha_dot, solver, ("body_velocity", "rates", "power"))
         )
 
     def body_velocity(self, alpha, alpha_dot, solver: str = "auto"):
@@ -172,19 +169,11 @@ class AbstractDissipativeLocomotor(AbstractLocomotor):
         -------
         ndarray, shape=[..., 3]
         """
-        alpha, alpha_dot, batch = self.check_state(alpha, alpha_dot)
-        m = self.shape_dim
-        out = self._solve_flat(
-            alpha.reshape(-1, m), alpha_dot.reshape(-1, m), solver, ("body_velocity",)
-        )
-        return out["body_velocity"].reshape(batch + (3,))
+        return self._solve(alpha, alpha_dot, solver, ("body_velocity",))[0]
 
     def power(self, alpha, alpha_dot, solver: str = "auto"):
         r"""Dissipated power :math:`P = \sum_k c_k r_k^2 \ge 0` at the solution, ``shape=[...]``."""
-        alpha, alpha_dot, batch = self.check_state(alpha, alpha_dot)
-        m = self.shape_dim
-        out = self._solve_flat(alpha.reshape(-1, m), alpha_dot.reshape(-1, m), solver, ("power",))
-        return out["power"].reshape(batch)
+        return self._solve(alpha, alpha_dot, solver, ("power",))[0]
 
     @property
     def connection(self):
