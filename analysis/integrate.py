@@ -66,6 +66,8 @@ _PIN = 1e-8
 # Rounding level of a switching value relative to its range over the gait.
 _ROUNDING = 4 * np.finfo(float).eps
 _MIN_RTOL = 1e-13
+# Absolute error floor of the displacement: rounding noise of a body that does not move.
+_ATOL = 1e-14
 _MAX_STEPS = 2**17
 
 
@@ -409,7 +411,9 @@ def _misplaced(segs, seg, values, scale):
     return np.flatnonzero(wrong)
 
 
-def solve_gait(system, gait, rtol=1e-10, n_grid=64, extra_edges=None) -> GaitSolution:
+def solve_gait(
+    system, gait, rtol=1e-10, n_grid=64, extra_edges=None, *, atol=_ATOL
+) -> GaitSolution:
     r"""Integrate :math:`\dot g = g\xi` over one period with located switches (module docstring).
 
     Parameters
@@ -423,6 +427,10 @@ def solve_gait(system, gait, rtol=1e-10, n_grid=64, extra_edges=None) -> GaitSol
         Samples per period used to bracket switches (refined automatically where needed).
     extra_edges : array_like, optional
         Additional times in ``[0, T]`` to make segment boundaries (e.g. output times).
+    atol : float
+        Absolute error floor (units of the displacement), >= 0: the target is
+        ``rtol * scale + atol``. Without it a body that does not move at all (``ξ`` is pure
+        rounding noise) could never meet a relative target.
 
     Returns
     -------
@@ -434,6 +442,7 @@ def solve_gait(system, gait, rtol=1e-10, n_grid=64, extra_edges=None) -> GaitSol
     if not _MIN_RTOL <= rtol < 1:
         raise ValueError(f"rtol must be in [{_MIN_RTOL}, 1), got {rtol!r}")
     n_grid = as_int(n_grid, "n_grid", 4)
+    atol = 0.0 if atol == 0 else as_positive_scalar(atol, "atol")
     period = gait.period
     sw = _Switching(system, gait)
     extra = np.zeros(0) if extra_edges is None else np.asarray(extra_edges, dtype=float)
@@ -457,7 +466,7 @@ def solve_gait(system, gait, rtol=1e-10, n_grid=64, extra_edges=None) -> GaitSol
             if previous is not None:
                 diff = float(np.max(np.abs(g - previous)))
                 err = _error_estimate(diff, previous_diff)
-                if err <= rtol * scale or scale == 0.0:
+                if err <= rtol * scale + atol or scale == 0.0:
                     return GaitSolution(g, err, scale, segs.edges, t0, h, times, weights, xi, power)
                 previous_diff = diff
             if t0.size > _MAX_STEPS:
@@ -469,7 +478,7 @@ def solve_gait(system, gait, rtol=1e-10, n_grid=64, extra_edges=None) -> GaitSol
     raise RuntimeError("drag-pattern switches kept appearing inside segments; gait too irregular")
 
 
-def net_displacement(system, gait, rtol=1e-10):
+def net_displacement(system, gait, rtol=1e-10, *, atol=_ATOL):
     r"""Net displacement of one gait period, :math:`g(T)` with :math:`g(0) = e`.
 
     Parameters
@@ -480,6 +489,8 @@ def net_displacement(system, gait, rtol=1e-10):
         Of the system's shape dimension.
     rtol : float
         Target error relative to the body's path length :math:`\int\lVert\xi\rVert dt`.
+    atol : float
+        Absolute error floor, as in :func:`solve_gait`.
 
     Returns
     -------
@@ -494,7 +505,7 @@ def net_displacement(system, gait, rtol=1e-10):
     >>> bool(g[0] > 0) and abs(g[2]) < 1e-12
     True
     """
-    return solve_gait(system, gait, rtol).displacement
+    return solve_gait(system, gait, rtol, atol=atol).displacement
 
 
 @dataclass(frozen=True)
@@ -529,7 +540,7 @@ class Trajectory:
     switch_times: np.ndarray
 
 
-def trajectory(system, gait, n_samples=401, rtol=1e-10) -> Trajectory:
+def trajectory(system, gait, n_samples=401, rtol=1e-10, *, atol=_ATOL) -> Trajectory:
     """Sample a gait run at ``n_samples`` equally spaced times over one period.
 
     Poses are integrated exactly as in :func:`net_displacement` (the sample times are added
@@ -541,7 +552,7 @@ def trajectory(system, gait, n_samples=401, rtol=1e-10) -> Trajectory:
     gait : AbstractGait
     n_samples : int
         Number of samples, >= 2, including ``t = 0`` and ``t = T``.
-    rtol : float
+    rtol, atol : float
         As in :func:`net_displacement`.
 
     Returns
@@ -552,7 +563,7 @@ def trajectory(system, gait, n_samples=401, rtol=1e-10) -> Trajectory:
     check_locomotor(system)
     check_gait(system, gait)
     t = np.linspace(0.0, gait.period, n_samples)
-    sol = solve_gait(system, gait, rtol, extra_edges=t)
+    sol = solve_gait(system, gait, rtol, extra_edges=t, atol=atol)
     ends = _prefix(sol.step_exponentials())
     poses = np.concatenate([np.zeros((1, 3)), ends])
     starts = np.concatenate([sol.step_start, [gait.period]])

@@ -7,7 +7,6 @@ properties compare the solver with itself under a transformation of its input.
 """
 
 import numpy as np
-import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from independent_kinematics import drag_wrenches, link_frame_velocities, link_world_velocities
@@ -195,12 +194,6 @@ def test_net_world_motion_of_a_link_over_a_gait_does_not_depend_on_body_frame(
     np.testing.assert_allclose(se2.wrap_angle(moves[0][:, 2] - moves[1][:, 2]), 0.0, atol=1e-9)
 
 
-@pytest.mark.xfail(
-    raises=RuntimeError,
-    strict=True,
-    reason="library bug (reported): net_displacement's relative error control never converges "
-    "when the motion is identically zero (isotropic two-link chain); remove this mark once fixed",
-)
 def test_isotropic_two_link_chain_goes_nowhere():
     """Closed form: isotropic drag (lateral = longitudinal) keeps the length-weighted centroid
     fixed (sum L_i v_i = 0), and the mirror symmetry of two equal links keeps their mean
