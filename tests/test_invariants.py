@@ -7,7 +7,7 @@ properties compare the solver with itself under a transformation of its input.
 """
 
 import numpy as np
-from hypothesis import assume, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from independent_kinematics import drag_wrenches, link_frame_velocities, link_world_velocities
 
@@ -177,9 +177,6 @@ def test_net_world_motion_of_a_link_over_a_gait_does_not_depend_on_body_frame(
     from analysis import SineGait, net_displacement
     from finsler import se2
 
-    # Isotropic drag on every link is left to the explicit test below (it moves nowhere and
-    # exposed a convergence failure of net_displacement).
-    assume(not all(d.forward == d.backward == d.lateral for d in drags_of(chain)))
     m = chain.shape_dim
     gait = SineGait(amp[:m], offset=off[:m], phase=phase[:m])
     other = LinkChain(chain.link_lengths, chain.drag, other_frame)
