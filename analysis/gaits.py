@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import abc
 from dataclasses import dataclass
+from typing import final
 
 import numpy as np
 
@@ -95,6 +96,7 @@ def check_gait(system, gait) -> AbstractGait:
     return gait
 
 
+@final
 @dataclass(frozen=True, eq=False)
 class SineGait(AbstractGait):
     r"""Sinusoidal gait :math:`\alpha(t) = o + a \sin(2\pi t / T + \varphi)`, per joint.
@@ -144,6 +146,7 @@ class SineGait(AbstractGait):
         return SineGait(self.amplitude, self.offset, self.period, np.pi - self.phase)
 
 
+@final
 @dataclass(frozen=True, eq=False)
 class FourierGait(AbstractGait):
     r"""Truncated Fourier series :math:`\alpha(t) = o + \sum_k c_k\cos(k\omega t) + s_k\sin(k\omega t)`.
@@ -206,6 +209,7 @@ class FourierGait(AbstractGait):
         return FourierGait(self.offset, self.cos, -self.sin, self.period)
 
 
+@final
 @dataclass(frozen=True, eq=False)
 class WaypointGait(AbstractGait):
     """Closed piecewise-linear gait through waypoints at constant speed on each leg.

@@ -17,6 +17,7 @@ left to the dynamics.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import final
 
 import numpy as np
 
@@ -27,6 +28,7 @@ from .gaits import AbstractGait
 __all__ = ["SerpenoidGait"]
 
 
+@final
 @dataclass(frozen=True, eq=False)
 class SerpenoidGait(AbstractGait):
     r"""A serpenoid travelling wave on ``n_joints + 1`` equal links.

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import abc
 from dataclasses import dataclass
+from typing import final
 
 import numpy as np
 
@@ -89,6 +90,7 @@ def _unit_directions(m, n):
     return d / np.linalg.norm(d, axis=-1, keepdims=True)
 
 
+@final
 class RiemannianMetric(AbstractFinslerMetric):
     r"""A Riemannian metric :math:`F(\alpha, v) = \sqrt{v^\top G(\alpha) v}`.
 
@@ -122,6 +124,7 @@ class RiemannianMetric(AbstractFinslerMetric):
         return np.sqrt(np.maximum(np.einsum("...i,...ij,...j->...", v, g, v), 0.0))
 
 
+@final
 @dataclass(frozen=True)
 class PowerMetric(AbstractFinslerMetric):
     r"""The Finsler metric of dissipated power, :math:`F(\alpha, v) = \sqrt{P(\alpha, v)}`.

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import final
 
 import numpy as np
 
@@ -41,6 +42,7 @@ def _apply(matrix, x):
     return np.einsum("ij,jn->in", matrix, x)
 
 
+@final
 @dataclass(frozen=True, eq=False, repr=False)
 class LinkChain(AbstractDissipativeLocomotor):
     """A planar chain of ``N ≥ 2`` links with per-unit-length drag.
