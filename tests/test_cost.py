@@ -86,7 +86,9 @@ def test_viscous_two_link_goes_nowhere_at_a_price():
 
 
 def test_bad_input():
-    with pytest.raises(ValueError, match="dimension"):
+    with pytest.raises(
+        ValueError, match="gait has dimension 2 but the system's shape space has dimension 1"
+    ):
         gait_cost(scaled_two_link(), SineGait([1.0, 1.0]))
     with pytest.raises(TypeError, match="gait"):
         gait_cost(scaled_two_link(), "sine")

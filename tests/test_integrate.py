@@ -347,7 +347,9 @@ def test_trajectory_poses_against_dop853():
 
 def test_bad_input():
     system = scaled_two_link()
-    with pytest.raises(ValueError, match="dimension"):
+    with pytest.raises(
+        ValueError, match="gait has dimension 2 but the system's shape space has dimension 1"
+    ):
         net_displacement(system, SineGait([1.0, 1.0]))
     with pytest.raises(TypeError, match="gait"):
         net_displacement(system, lambda t: t)

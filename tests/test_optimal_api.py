@@ -17,14 +17,14 @@ from systems import LinkChain, purcell, scaled_three_link, scaled_two_link
         ({"objective": "speed"}, "objective must be one of"),
         ({"objective": "efficiency", "joint_limit": -1.0}, "joint_limit"),
         ({"objective": "efficiency", "joint_limit": 4.0}, "joint_limit must be in"),
-        ({"objective": "efficiency", "grid": 4}, "grid too coarse"),
-        ({"objective": "efficiency", "min_area": 100.0}, "infeasible"),
+        ({"objective": "efficiency", "grid": 4}, "grid too coarse: need at least 8 cells"),
+        ({"objective": "efficiency", "min_area": 100.0}, "min_area=100.0 is infeasible"),
         ({"objective": "efficiency", "min_area": 1e-4}, "grid too coarse for min_area"),
         ({"objective": "efficiency", "min_amplitude": 0.3}, "min_amplitude applies to 1-D"),
-        ({"objective": "displacement"}, "unbounded"),
+        ({"objective": "displacement"}, "unbounded .* give max_length"),
         ({"objective": "efficiency", "max_length": 1.0}, "max_length is a budget"),
-        ({"objective": "efficiency", "grid": 10.5}, "integer"),
-        ({"objective": "efficiency", "n_directions": 12}, "multiple of 8"),
+        ({"objective": "efficiency", "grid": 10.5}, "grid must be an integer"),
+        ({"objective": "efficiency", "n_directions": 12}, "n_directions must be a multiple of 8"),
         ({"objective": "efficiency", "n_harmonics": 0}, "n_harmonics"),
         ({"objective": "efficiency", "refine_iterations": 2.5}, "refine_iterations"),
         ({"objective": "efficiency", "refine": "yes"}, "refine must be a bool"),
@@ -39,11 +39,14 @@ def test_bad_input_2d(kwargs, match):
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"objective": "efficiency", "min_amplitude": 4.0}, "infeasible"),
-        ({"objective": "efficiency", "min_amplitude": 0.001, "grid": 64}, "grid too coarse"),
+        ({"objective": "efficiency", "min_amplitude": 4.0}, "min_amplitude=4.0 is infeasible"),
+        (
+            {"objective": "efficiency", "min_amplitude": 0.001, "grid": 64},
+            "grid too coarse for min_amplitude",
+        ),
         ({"objective": "efficiency", "min_amplitude": -0.1}, "min_amplitude"),
         ({"objective": "efficiency", "min_area": 0.5}, "apply to 2-D"),
-        ({"objective": "displacement", "grid": 8}, "grid too coarse"),
+        ({"objective": "displacement", "grid": 8}, "grid too coarse: need at least 16 cells"),
     ],
 )
 def test_bad_input_1d(kwargs, match):

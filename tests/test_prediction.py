@@ -92,6 +92,8 @@ def test_bad_input():
         motility_integral(scaled_three_link(), -1.0, 1.0)
     with pytest.raises(ValueError, match="alpha_max"):
         motility_integral(system, 0.0, np.nan)
-    with pytest.raises(ValueError, match="dimension"):
+    with pytest.raises(
+        ValueError, match="gait has dimension 2 but the system's shape space has dimension 1"
+    ):
         predicted_displacement(system, SineGait([1.0, 1.0]))
     assert np.array_equal(motility_integral(system, 0.5, 0.5), np.zeros(3))
