@@ -43,14 +43,6 @@ def test_committed_figure_and_table_exist():
     assert (PATH.parent / "sweep_drag_ratio.png").stat().st_size > 10_000
 
 
-@pytest.mark.xfail(
-    raises=AssertionError,
-    strict=True,
-    reason="docs/sweep_drag_ratio.csv is stale (reported): wide_efficiency at (2, 4) is "
-    "0.21160 in the file, 0.21140 recomputed (the file predates later analysis.optimal "
-    "commits, e.g. 0467875); "
-    "regenerate it with docs/sweep_example.py and remove this mark",
-)
 def test_committed_table_is_what_the_code_computes(example):
     """The committed CSV is not a stale artefact: a row recomputed now gives its numbers."""
     import csv
