@@ -108,11 +108,11 @@ def test_bad_input():
         local_optimize(PURCELL, CIRCLE, joint_limit=-1.0)
     with pytest.raises(ValueError, match="n_harmonics"):
         local_optimize(PURCELL, CIRCLE, n_harmonics=0)
-    with pytest.raises(ValueError, match="dimension"):
+    with pytest.raises(ValueError, match="gait has dimension 2"):
         local_optimize(scaled_two_link(), CIRCLE)
     with pytest.raises(TypeError, match="system"):
         gait_objective("purcell", CIRCLE)
-    with pytest.raises(ValueError, match="dim"):
+    with pytest.raises(ValueError, match=r"gait must be planar \(dim 2\)"):
         turning_number(SineGait(1.0))
 
 

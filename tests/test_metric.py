@@ -93,5 +93,5 @@ def test_power_metric_of_any_locomotor():
     metric = PowerMetric(scaled_two_link())
     assert metric.dim == 1
     assert metric.norm([0.5], [2.0]) == pytest.approx(2 * metric.norm([0.5], [1.0]), rel=1e-12)
-    with pytest.raises(ValueError, match="non-zero"):
+    with pytest.raises(ValueError, match="v must be non-zero"):
         metric.fundamental_tensor([0.5], [0.0])

@@ -87,7 +87,7 @@ def test_even_part_is_nonzero_with_scales():
 
 
 def test_bad_input():
-    with pytest.raises(ValueError, match="1-D shape space"):
+    with pytest.raises(ValueError, match="1-D shape space, the system has shape_dim=2"):
         motility(purcell(), [[0.1, 0.2]])
     with pytest.raises(ValueError, match=r"\(\.\.\., 1\)"):
         motility(scaled_two_link(), np.zeros((3, 2)))
@@ -95,7 +95,7 @@ def test_bad_input():
         motility(scaled_two_link(), [np.nan])
     with pytest.raises(TypeError, match="system"):
         motility(None, [0.1])
-    with pytest.raises(ValueError, match="2-D shape space"):
+    with pytest.raises(ValueError, match="2-D shape space, the system has shape_dim=1"):
         connection_fan(scaled_two_link(), [0.1])
     with pytest.raises(ValueError, match="tau"):
         odd_part(purcell(), [0.1, 0.2], [1.0])

@@ -36,7 +36,7 @@ def test_pattern_label():
     np.testing.assert_array_equal(
         pattern_label(np.array([[False, False, True], [True, True, True]])), ["SSR", "RRR"]
     )
-    with pytest.raises(TypeError, match="bool"):
+    with pytest.raises(TypeError, match="pattern must be a bool array"):
         pattern_label(np.array([1, 0]))
 
 
@@ -147,7 +147,7 @@ def test_bad_input():
         plot_motility([axes()], alpha, good)
     with pytest.raises(ValueError, match="alpha_min < alpha_max"):
         plot_gait_area(axes(), alpha, good, 1.0, -1.0)
-    with pytest.raises(ValueError, match="one-joint"):
+    with pytest.raises(ValueError, match="one-joint system"):
         plot_quadrant_map(axes(), scaled_three_link())
-    with pytest.raises(ValueError, match="finite"):
+    with pytest.raises(ValueError, match="a_plus must be finite"):
         plot_motility([axes()], alpha, np.full((5, 3), np.nan), components=[0])
