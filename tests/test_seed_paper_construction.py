@@ -41,13 +41,15 @@ def test_library_equals_the_papers_piecewise_construction(state):
     """Random chains (2-4 links, per-link drag, either side rough, any frame), random states:
     exactly one body velocity is consistent (ties only where a link's longitudinal velocity
     vanishes and both coefficients give the same xi), and the library's exact minimiser
-    returns it, with a drag pattern among the consistent ones."""
+    returns it (both solvers: enumeration and semismooth Newton), with a drag pattern among
+    the consistent ones."""
     chain, alpha, alpha_dot = state
     _, found = paper_xi(chain, alpha, alpha_dot)
     scale = np.abs(alpha_dot).max() * (1 + chain.total_length) + 1e-300
-    got = chain.body_velocity(alpha, alpha_dot)
-    # the library's xi is the consistent one (the nearest, where a near-tie admits two)
-    assert min(np.abs(got - xi).max() for _, xi, _ in found) <= 1e-9 * scale
+    for solver in ("enumerate", "newton"):
+        got = chain.body_velocity(alpha, alpha_dot, solver)
+        # the library's xi is the consistent one (the nearest, where a near-tie admits two)
+        assert min(np.abs(got - xi).max() for _, xi, _ in found) <= 1e-9 * scale, solver
     if np.any(alpha_dot):
         pattern = chain.drag_pattern(alpha, alpha_dot)
         assert any(np.array_equal(pattern, p) for p, _, _ in found)
