@@ -8,6 +8,7 @@ No ChannelDissipation, cone map or solver of the library is used by the referenc
 """
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from independent_kinematics import paper_body_velocities
@@ -93,3 +94,24 @@ def test_smooth_smooth_swimmer_never_moves_both_links_forward(alpha, alpha_dot):
     lon = found[0][2][:, 0]
     assert abs(lon[0] + lon[1]) < 1e-9 * abs(alpha_dot)
     assert not (lon[0] > 1e-9 and lon[1] > 1e-9)
+
+
+def test_scaled_lateral_motility_is_like_the_unscaled_one_only_for_moderate_bends():
+    """Fig. 3(c): "A_y looks very similar to Fig. 2(c)". Partly: A+_y = A-_y (straight
+    arrows, tested elsewhere) and A_y < 0 as without scales, but only up to a bend of about
+    2.2 rad, beyond which the scaled A_y turns positive. The sign change is located by
+    Brent's method on the library and, independently, on the paper's construction."""
+    from scipy.optimize import brentq
+
+    def library(a):
+        return SCALED.body_velocity([a], [1.0])[1]
+
+    def paper(a):
+        return paper_xi(SCALED, [a], [1.0])[0][1]
+
+    root = brentq(library, 1.5, 3.0, xtol=1e-12)
+    assert brentq(paper, 1.5, 3.0, xtol=1e-12) == pytest.approx(root, abs=1e-8)
+    assert 2.1 < root < 2.3
+    a = np.linspace(0.01, root - 0.01, 50)
+    assert all(library(x) < 0 and library(-x) < 0 for x in a)
+    assert library(2.8) > 0 and VISCOUS.body_velocity([2.8], [1.0])[1] < 0
