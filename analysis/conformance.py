@@ -18,7 +18,8 @@ Checked for every :class:`~finsler.AbstractLocomotor`:
 - determinism: the same call twice gives bit-identical arrays.
 
 Additionally for an :class:`~finsler.AbstractDissipativeLocomotor`: ``dissipation`` has the
-documented batch-last layout, the body velocity minimises the dissipation (no random
+documented batch-last layout (and an overridden ``channel_state`` builds the same channels),
+the body velocity minimises the dissipation (no random
 perturbation lowers it), :math:`P = 2D(\xi^*)`, and the connection's cone map of the
 solution's pattern reproduces the body velocity.
 """
@@ -198,6 +199,16 @@ def _check_dissipation_layout(system, states):
         diss.shape_dim == m and diss.batch_shape == (n,),
         f"dissipation(alpha[N, m]) must be batch-last with batch (N,), got body_map "
         f"{diss.body_map.shape} and shape_map {diss.shape_map.shape}",
+    )
+    # channel_state may be overridden for speed (README); it must stay the same channels.
+    direct, via = system.channel_state(a, states.alpha_dot), diss.at(states.alpha_dot.T)
+    _require(
+        direct.body_map.shape == via.body_map.shape
+        and _close(direct.body_map, via.body_map)
+        and _close(direct.shape_rates, via.shape_rates, np.max(np.abs(via.shape_rates)) + 1.0)
+        and np.array_equal(direct.forward, via.forward)
+        and np.array_equal(direct.backward, via.backward),
+        "channel_state(alpha, alpha_dot) must equal dissipation(alpha).at(alpha_dot.T)",
     )
 
 
