@@ -310,6 +310,7 @@ def test_fuzzed_command_lines_never_trace_back(command, tokens):
                 code = main([command, *tokens])
         except SystemExit as exc:  # argparse: usage + one error line, status 2
             assert exc.code in (0, 2)
+            assert "Traceback" not in err.getvalue(), err.getvalue()
             return
         finally:
             os.chdir(here)
