@@ -50,6 +50,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from matplotlib.figure import Figure  # no pyplot: no global figure state, any backend
 
 from finsler import AbstractDissipativeLocomotor
 from finsler._validation import as_float_array, as_int
@@ -386,14 +387,13 @@ def plot_height_functions(hf: HeightFunctions, component: int = 0, title: str = 
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib.pyplot as plt
-
     if not isinstance(hf, HeightFunctions):
         raise TypeError(f"hf must be HeightFunctions, got {type(hf).__name__}")
     if component not in (0, 1, 2):
         raise ValueError(f"component must be 0, 1 or 2, got {component!r}")
     c = _COMPONENTS[component]
-    fig, axes = plt.subplots(1, 4, figsize=(17, 4), constrained_layout=True)
+    fig = Figure(figsize=(17, 4), layout="constrained")
+    axes = fig.subplots(1, 4)
     axes_ = (hf.alpha1, hf.alpha2)
     _image(axes[0], axes_, hf.curl[..., component], rf"curl $dL_{{{c}}}$ (area density)")
     _image(axes[1], axes_, hf.total[..., component], rf"$DA_{{{c}}} = dL + [L_1, L_2]$")
@@ -430,8 +430,6 @@ def plot_fan_maps(fan: FanGrid, alpha1, alpha2, title: str = ""):
         First panel: sector count; then one panel per pattern with the fraction of
         shape-velocity directions that use it.
     """
-    import matplotlib.pyplot as plt
-
     if not isinstance(fan, FanGrid):
         raise TypeError(f"fan must be a FanGrid, got {type(fan).__name__}")
     measure = fan.pattern_measure() / (2 * np.pi)
@@ -439,7 +437,8 @@ def plot_fan_maps(fan: FanGrid, alpha1, alpha2, title: str = ""):
     n_pan = 1 + measure.shape[-1]
     cols = min(n_pan, 5)
     rows = -(-n_pan // cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, 3.2 * rows), constrained_layout=True)
+    fig = Figure(figsize=(3.6 * cols, 3.2 * rows), layout="constrained")
+    axes = fig.subplots(rows, cols)
     axes = np.atleast_1d(axes).ravel()
     axes_ = (np.asarray(alpha1), np.asarray(alpha2))
     _image(axes[0], axes_, fan.n_sectors, "number of sectors", cmap="viridis", symmetric=False)
