@@ -2,13 +2,10 @@
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure  # no pyplot: no backend switch, no global figure state
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .result import OptimalGait  # noqa: E402
+from .result import OptimalGait
 
 __all__ = ["plot_optimal_gait"]
 
@@ -45,7 +42,8 @@ def plot_optimal_gait(result: OptimalGait, path, title: str = ""):
         raise ValueError("plot_optimal_gait needs a 2-D result (with u and data)")
     grid, data = result.grid, result.data
     lim = grid.limit
-    fig, axes = plt.subplots(1, 4, figsize=(17, 4.3))
+    fig = Figure(figsize=(17, 4.3))
+    axes = fig.subplots(1, 4)
     ext = [-lim, lim, -lim, lim]
     height = data.height()
     v = np.max(np.abs(height))
@@ -101,5 +99,4 @@ def plot_optimal_gait(result: OptimalGait, path, title: str = ""):
         fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return fig

@@ -12,18 +12,15 @@ import sys
 import time
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure  # no pyplot: no backend switch, no global figure state
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from systems import purcell, scaled_three_link, scaled_two_link, viscous_two_link
 
-from systems import purcell, scaled_three_link, scaled_two_link, viscous_two_link  # noqa: E402
-
-from .figures import plot_optimal_gait  # noqa: E402
-from .optimize import optimize_gait  # noqa: E402
-from .problem import interval_integrands  # noqa: E402
-from .recording import record_optimisation  # noqa: E402
+from .figures import plot_optimal_gait
+from .optimize import optimize_gait
+from .problem import interval_integrands
+from .recording import record_optimisation
 
 __all__ = ["main", "one_dimensional_table"]
 
@@ -54,7 +51,8 @@ def one_dimensional_table(system, name):
 
 def _profile(path):
     alpha = np.linspace(-np.pi, np.pi, 721)
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+    fig = Figure(figsize=(10, 3.6))
+    axes = fig.subplots(1, 2)
     for system, name in ((scaled_two_link(), "scaled"), (viscous_two_link(), "viscous")):
         d, f = interval_integrands(system, alpha)
         axes[0].plot(alpha, d, label=f"d = A+_x - A-_x ({name})")
@@ -67,7 +65,6 @@ def _profile(path):
     axes[1].legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def main(argv=None):
