@@ -84,18 +84,19 @@ class Row:
 
 
 @final
+@dataclass(frozen=True, eq=False)
 class _Masked(AbstractLocomotor):
     """A locomotor whose body velocity has some components switched off (``keep`` 0/1)."""
 
-    def __init__(self, base, keep):
-        self.base, self.keep = base, np.asarray(keep, dtype=float)
+    base: AbstractLocomotor
+    keep: tuple
 
     @property
     def shape_dim(self):
         return self.base.shape_dim
 
     def body_velocity(self, alpha, alpha_dot):
-        return self.base.body_velocity(alpha, alpha_dot) * self.keep
+        return self.base.body_velocity(alpha, alpha_dot) * np.asarray(self.keep, dtype=float)
 
     def power(self, alpha, alpha_dot):
         return self.base.power(alpha, alpha_dot)
