@@ -52,7 +52,7 @@ from dataclasses import dataclass
 import numpy as np
 from matplotlib.figure import Figure  # no pyplot: no global figure state, any backend
 
-from finsler import AbstractDissipativeLocomotor
+from finsler import AbstractDissipativeLocomotor, FanGrid
 from finsler._validation import as_float_array, as_int
 
 from .plots import pattern_label
@@ -67,52 +67,6 @@ __all__ = [
     "plot_fan_maps",
     "plot_height_functions",
 ]
-
-_BISECTIONS = 48  # halves a 2π/resolution bracket to below 1e-14 rad
-
-
-@dataclass(frozen=True)
-class FanGrid:
-    r"""The fans of cones of a 2-D system at a batch of shapes.
-
-    Sector ``i`` at a shape spans directions ``[boundaries[..., i], boundaries[..., i + 1]]``;
-    sectors past ``n_sectors`` are padding of zero width (both ends ``boundaries[..., 0] + 2π``)
-    that repeat the last pattern and map.
-
-    Attributes
-    ----------
-    alpha : ndarray, shape=[..., 2]
-    boundaries : ndarray, shape=[..., S + 1]
-        Non-decreasing; ``boundaries[..., -1] = boundaries[..., 0] + 2π``.
-    patterns : ndarray of bool, shape=[..., S, n_asym]
-        Sign pattern of the asymmetric channels on each sector (True: backward).
-    linear_maps : ndarray, shape=[..., S, 3, 2]
-        :math:`A_s(\alpha)` on each sector.
-    n_sectors : ndarray of int, shape=[...]
-        Number of sectors found (1 when the pattern never changes, e.g. reversible drag).
-    """
-
-    alpha: np.ndarray
-    boundaries: np.ndarray
-    patterns: np.ndarray
-    linear_maps: np.ndarray
-    n_sectors: np.ndarray
-
-    @property
-    def widths(self):
-        """Angular width of each sector, ``shape=[..., S]`` (0 for padding)."""
-        return np.diff(self.boundaries, axis=-1)
-
-    def pattern_measure(self):
-        r"""Angular measure of the directions with each sign pattern, ``shape=[..., 2**n_asym]``.
-
-        Pattern code ``c`` has channel ``j`` backward when bit ``j`` of ``c`` is set; the
-        measures at a shape sum to :math:`2\pi`.
-        """
-        n_asym = self.patterns.shape[-1]
-        codes = np.sum(self.patterns * (1 << np.arange(n_asym)), axis=-1)  # [..., S]
-        onehot = codes[..., None] == np.arange(2**n_asym)
-        return np.sum(onehot * self.widths[..., None], axis=-2)
 
 
 def _check_planar(system):
@@ -131,6 +85,8 @@ def _unit(angles):
 def fan_grid(system, alpha, resolution: int = 256) -> FanGrid:
     """Fans of cones of a 2-D dissipative system at many shapes at once.
 
+    :meth:`finsler.PiecewiseConnection.fan_grid` after a check of ``system``.
+
     Directions are sampled at ``resolution`` angles per shape; each interval where the pattern
     changes is bisected (all shapes together) to rounding. Sectors narrower than
     ``2π / resolution``, or two boundaries inside one sampling interval, can be missed.
@@ -148,46 +104,7 @@ def fan_grid(system, alpha, resolution: int = 256) -> FanGrid:
     FanGrid
     """
     _check_planar(system)
-    resolution = as_int(resolution, "resolution", 8)
-    alpha = as_float_array(alpha, "alpha", trailing=2)
-    batch = alpha.shape[:-1]
-    flat = alpha.reshape(-1, 2)
-    n = flat.shape[0]
-    conn = system.connection
-    step = 2 * np.pi / resolution
-    angles = np.arange(resolution) * step
-    pats = conn.pattern(flat[:, None, :], _unit(angles)[None])  # [n, R, n_asym]
-    change = np.any(pats != np.roll(pats, -1, axis=1), axis=-1)  # between sample j and j+1
-    point, j = np.nonzero(change)
-    lo, hi = angles[j], angles[j] + step
-    left = pats[point, j]
-    for _ in range(_BISECTIONS if point.size else 0):
-        mid = 0.5 * (lo + hi)
-        same = np.all(conn.pattern(flat[point], _unit(mid)) == left, axis=-1)
-        lo, hi = np.where(same, mid, lo), np.where(same, hi, mid)
-    counts = np.bincount(point, minlength=n)
-    n_sectors = np.maximum(counts, 1)
-    s_max = int(n_sectors.max(initial=1))
-    # Slot k of a shape holds its k-th boundary (sorted, since j is sorted within a shape).
-    slot = np.arange(point.size) - np.concatenate([[0], np.cumsum(counts)[:-1]])[point]
-    start = np.zeros(n)
-    start[counts > 0] = 0.5 * (lo + hi)[slot == 0]
-    bounds = np.repeat((start + 2 * np.pi)[:, None], s_max + 1, axis=1)
-    bounds[point, slot] = 0.5 * (lo + hi)
-    bounds[counts == 0, 0] = 0.0
-    sector_pats = np.repeat(pats[:, :1], s_max, axis=1)  # constant fans: the only pattern
-    sector_pats[point, slot] = pats[point, (j + 1) % resolution]
-    last = np.maximum(counts - 1, 0)
-    pad = np.arange(s_max)[None, :] > last[:, None]
-    sector_pats = np.where(pad[..., None], sector_pats[np.arange(n), last][:, None], sector_pats)
-    maps = conn.cone_map(flat[:, None, :], sector_pats)  # [n, S, 3, 2]
-    return FanGrid(
-        alpha=alpha,
-        boundaries=bounds.reshape(batch + (s_max + 1,)),
-        patterns=sector_pats.reshape(batch + sector_pats.shape[1:]),
-        linear_maps=maps.reshape(batch + maps.shape[1:]),
-        n_sectors=n_sectors.reshape(batch),
-    )
+    return system.connection.fan_grid(alpha, resolution)
 
 
 def _outer_integral(phi):

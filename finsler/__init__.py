@@ -4,7 +4,7 @@ Nothing here knows about links; concrete bodies live in :mod:`systems`.
 """
 
 from . import se2
-from .connection import ConeFan, PiecewiseConnection, Sector
+from .connection import ConeFan, FanGrid, PiecewiseConnection, Sector
 from .dissipation import SOLVERS, ChannelDissipation, ChannelState, DissipationMinimum
 from .locomotor import (
     AbstractDissipativeLocomotor,
@@ -23,6 +23,7 @@ __all__ = [
     "ChannelState",
     "ConeFan",
     "DissipationMinimum",
+    "FanGrid",
     "PiecewiseConnection",
     "PowerMetric",
     "RiemannianMetric",
