@@ -108,9 +108,7 @@ class _Switching:
         rates = np.zeros((t.size, 0))
         if self.asym.size:
             diss = self.system.dissipation(alpha)
-            mask = np.zeros((diss.n_channels, t.size), dtype=bool)
-            mask[self.asym] = pattern[:, : self.asym.size].T
-            a = diss.cone_map(mask)  # [3, m, N]
+            a = diss.cone_map(diss.backward_mask(pattern[:, : self.asym.size]))  # [3, m, N]
             xi = np.einsum("imn,nm->in", a, alpha_dot)
             rates = diss.rates(xi, alpha_dot.T).T
         return self.from_solution(rates, alpha_dot)

@@ -155,10 +155,7 @@ class PiecewiseConnection:
         batch = np.broadcast_shapes(alpha.shape[:-1], pattern.shape[:-1])
         alpha = np.broadcast_to(alpha, batch + (m,)).reshape(-1, m)
         diss = self.system.dissipation(alpha)
-        mask = np.zeros((diss.n_channels, alpha.shape[0]), dtype=bool)
-        mask[asym] = (
-            np.broadcast_to(pattern, batch + (asym.size,)).reshape(alpha.shape[0], asym.size).T
-        )
+        mask = diss.backward_mask(np.broadcast_to(pattern, batch + (asym.size,)))
         a = diss.cone_map(mask)  # [3, m, N]
         return np.moveaxis(a, -1, 0).reshape(batch + (3, m))
 

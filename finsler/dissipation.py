@@ -242,6 +242,19 @@ class ChannelDissipation:
         return 0.5 * np.sum(self.coefficients(r) * r**2, axis=0)
 
     # ------------------------------------------------------------------ cones
+    def backward_mask(self, pattern):
+        """Channel mask ``[K, N]`` of a sign pattern of the asymmetric channels.
+
+        ``pattern`` is bool ``[..., n_asym]`` (True: backward) with the batch shape of this
+        dissipation (``N = prod(batch_shape)``); the symmetric channels are False (both of
+        their coefficients are equal).
+        """
+        n = int(np.prod(self.batch_shape, dtype=int))
+        asym = self.asymmetric
+        mask = np.zeros((self.n_channels, n), dtype=bool)
+        mask[asym] = np.asarray(pattern, dtype=bool).reshape(n, asym.size).T
+        return mask
+
     def pattern_coefficients(self, backward_mask):
         """Coefficients ``[K, ...]`` of a sign pattern: ``backward_mask`` is bool ``[K, ...]``."""
         return self.coefficients(np.where(backward_mask, -1.0, 1.0))

@@ -162,9 +162,7 @@ class PowerMetric(AbstractFinslerMetric):
         t, w = diss.flat_maps()
         a_flat = np.moveaxis(a_s.reshape(-1, 3, m), 0, -1)  # [3, m, N]
         rate_map = np.einsum("kin,ian->kan", t, a_flat) + w  # [K, m, N]
-        mask = np.zeros((diss.n_channels, t.shape[2]), dtype=bool)
         pattern = np.broadcast_to(np.asarray(pattern), batch + (diss.asymmetric.size,))
-        mask[diss.asymmetric] = pattern.reshape(t.shape[2], diss.asymmetric.size).T
-        c = diss.pattern_coefficients(mask)
+        c = diss.pattern_coefficients(diss.backward_mask(pattern))
         g = np.einsum("kn,kan,kbn->nab", c, rate_map, rate_map)
         return g.reshape(batch + (m, m))
