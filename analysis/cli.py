@@ -12,6 +12,7 @@ import concurrent.futures
 import contextlib
 import functools
 import json
+import numbers
 import subprocess
 import sys
 import threading
@@ -320,7 +321,8 @@ def sweep_point(
     from analysis.gaits import SineGait
     from analysis.integrate import net_displacement
 
-    if isinstance(n_links, bool) or float(n_links) != int(n_links) or n_links < 2:
+    integral = isinstance(n_links, numbers.Real) and float(n_links).is_integer()
+    if isinstance(n_links, bool) or not integral or n_links < 2:
         raise ValueError(f"n_links must be an integer >= 2, got {n_links!r}")
     system = link_chain_from_sysplotter(
         [1.0] * int(n_links),
