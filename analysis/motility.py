@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from finsler import AbstractDissipativeLocomotor, ConeFan, check_locomotor
-from finsler._validation import as_float_array
+from finsler._validation import as_float_array, broadcast_batch
 
 __all__ = ["connection_fan", "even_part", "motility", "motility_difference", "odd_part"]
 
@@ -84,7 +84,9 @@ def _parts(system, alpha, tau):
     m = system.shape_dim
     tau = as_float_array(tau, "tau", trailing=m)
     alpha = as_float_array(alpha, "alpha", trailing=m)
-    xi = system.body_velocity(alpha, np.stack([tau, -tau]))  # alpha broadcasts over [2, ...]
+    # Broadcast first: stacking tau alone would pair a batch of two shapes with +tau and -tau.
+    (alpha, tau), _ = broadcast_batch(("alpha", alpha, 1), ("tau", tau, 1))
+    xi = system.body_velocity(alpha[None], np.stack([tau, -tau]))  # one call for both signs
     return xi[0], xi[1]
 
 
