@@ -350,7 +350,9 @@ def plot_quadrant_map(
         Pattern label (e.g. ``"SR"``) of each quadrant, keyed by ``(sign α̇, sign α)``.
     """
     if system.shape_dim != 1:
-        raise ValueError(f"plot_quadrant_map needs a one-joint system, got m={system.shape_dim}")
+        raise ValueError(
+            f"system must have one joint for plot_quadrant_map, got m={system.shape_dim}"
+        )
     if not 0 < sketch_alpha < alpha_max:
         raise ValueError(f"sketch_alpha must be in (0, alpha_max={alpha_max}), got {sketch_alpha}")
     n = 2 * max(4, int(resolution) // 2)

@@ -50,7 +50,9 @@ def motility_integral(system, alpha_min, alpha_max, rtol=1e-10):
     """
     check_locomotor(system)
     if system.shape_dim != 1:
-        raise ValueError(f"motility_integral needs a 1-D shape space, got m={system.shape_dim}")
+        raise ValueError(
+            f"system must have a 1-D shape space for motility_integral, got m={system.shape_dim}"
+        )
     lo = float(as_float_array(alpha_min, "alpha_min"))
     hi = float(as_float_array(alpha_max, "alpha_max"))
     if lo > hi:

@@ -99,3 +99,18 @@ def test_bad_input():
         connection_fan(scaled_two_link(), [0.1])
     with pytest.raises(ValueError, match="tau"):
         odd_part(purcell(), [0.1, 0.2], [1.0])
+
+
+def test_odd_even_parts_broadcast_a_batch_of_shapes_against_one_direction():
+    # Regression: alpha (k, m) with tau (m,) returned a wrong (3,) result. The reference is
+    # built differently: one state at a time, from the body velocity itself.
+    system = scaled_three_link()
+    alpha = np.array([[0.3, -0.5], [1.1, 0.4], [-0.7, 0.9]])
+    tau = np.array([0.6, -0.8])
+    odd, even = odd_part(system, alpha, tau), even_part(system, alpha, tau)
+    assert odd.shape == even.shape == (3, 3)
+    for k in range(3):
+        plus = system.body_velocity(alpha[k], tau)
+        minus = system.body_velocity(alpha[k], -tau)
+        np.testing.assert_allclose(odd[k], 0.5 * (plus - minus), rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(even[k], 0.5 * (plus + minus), rtol=1e-12, atol=1e-15)

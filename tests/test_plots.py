@@ -147,7 +147,7 @@ def test_bad_input():
         plot_motility([axes()], alpha, good)
     with pytest.raises(ValueError, match="alpha_min < alpha_max"):
         plot_gait_area(axes(), alpha, good, 1.0, -1.0)
-    with pytest.raises(ValueError, match="one-joint system"):
+    with pytest.raises(ValueError, match="system must have one joint"):
         plot_quadrant_map(axes(), scaled_three_link())
     with pytest.raises(ValueError, match="a_plus must be finite"):
         plot_motility([axes()], alpha, np.full((5, 3), np.nan), components=[0])

@@ -88,7 +88,9 @@ def test_bad_input():
     system = scaled_two_link()
     with pytest.raises(ValueError, match="alpha_min"):
         motility_integral(system, 1.0, -1.0)
-    with pytest.raises(ValueError, match="motility_integral needs a 1-D shape space"):
+    with pytest.raises(
+        ValueError, match="system must have a 1-D shape space for motility_integral"
+    ):
         motility_integral(scaled_three_link(), -1.0, 1.0)
     with pytest.raises(ValueError, match="alpha_max"):
         motility_integral(system, 0.0, np.nan)
