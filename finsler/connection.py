@@ -119,6 +119,15 @@ class PiecewiseConnection:
 
     system: object
 
+    def __post_init__(self):
+        from .locomotor import AbstractDissipativeLocomotor  # here: locomotor imports this module
+
+        if not isinstance(self.system, AbstractDissipativeLocomotor):
+            raise TypeError(
+                "system must be an AbstractDissipativeLocomotor (the connection's cones come "
+                f"from its dissipation channels), got {type(self.system).__name__}"
+            )
+
     def __call__(self, alpha, alpha_dot):
         r"""Body velocity :math:`A(\alpha, \dot\alpha)`, ``shape=[..., 3]``."""
         return self.system.body_velocity(alpha, alpha_dot)

@@ -138,6 +138,14 @@ class PowerMetric(AbstractFinslerMetric):
 
     system: object
 
+    def __post_init__(self):
+        from .locomotor import AbstractLocomotor  # here: locomotor imports this module
+
+        if not isinstance(self.system, AbstractLocomotor):
+            raise TypeError(
+                f"system must be an AbstractLocomotor, got {type(self.system).__name__}"
+            )
+
     @property
     def dim(self) -> int:
         """Dimension ``m`` of the shape space."""

@@ -148,3 +148,12 @@ def test_bad_compose_names_its_argument():
         se2.compose([0.0, 0.0, 0.0], [1.0])
     with pytest.raises(ValueError, match=r"points must have shape \(\.\.\., 2\)"):
         se2.transform_points([0.0, 0.0, 0.0], [1.0, 2.0, 3.0])
+
+
+def test_metric_and_connection_reject_a_non_system():
+    from finsler import PiecewiseConnection, PowerMetric
+
+    with pytest.raises(TypeError, match="system must be an AbstractLocomotor"):
+        PowerMetric("x")
+    with pytest.raises(TypeError, match="system must be an AbstractDissipativeLocomotor"):
+        PiecewiseConnection(object())
