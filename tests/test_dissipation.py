@@ -159,10 +159,6 @@ def test_bad_channel_state_and_solver():
 
 def test_readme_new_locomotor_example_runs():
     """The README's worked example (its own closed-form asserts) runs as written."""
-    from pathlib import Path
+    from readme_examples import readme_example
 
-    text = (Path(__file__).parent.parent / "README.md").read_text()
-    blocks = [b.split("```", 1)[0] for b in text.split("```python\n")[1:]]
-    example = [b for b in blocks if b.startswith("# README example: new locomotor")]
-    assert len(example) == 1
-    exec(compile(example[0], "README.md", "exec"), {})
+    exec(readme_example("new locomotor"), {})

@@ -3,12 +3,8 @@ for a centred gait by the mirror symmetry of Fig. 4(a), and the trajectory's end
 net displacement within the integration tolerance: both are independent runs, each accurate to
 rtol 1e-10 of the path length)."""
 
-from pathlib import Path
+from readme_examples import readme_example
 
 
 def test_readme_analysis_tour_runs():
-    text = (Path(__file__).parent.parent / "README.md").read_text()
-    blocks = [b.split("```", 1)[0] for b in text.split("```python\n")[1:]]
-    tour = [b for b in blocks if b.startswith("# README example: analysis tour")]
-    assert len(tour) == 1
-    exec(compile(tour[0], "README.md", "exec"), {})
+    exec(readme_example("analysis tour"), {})
