@@ -50,15 +50,21 @@ def drags_of(chain):
     return chain.drag if isinstance(chain.drag, list) else [chain.drag] * chain.n_links
 
 
+def solved_link_wrenches(chain, alpha, alpha_dot):
+    """World poses, velocities and drag wrenches of the links at the solver's body velocity,
+    built by the independent kinematics (not the solver's channels)."""
+    xi = chain.body_velocity(alpha, alpha_dot)
+    poses, vel = link_world_velocities(chain.link_lengths, chain.frame, alpha, alpha_dot, xi)
+    return poses, vel, drag_wrenches(chain.link_lengths, drags_of(chain), poses, vel)
+
+
 @settings(max_examples=150, deadline=None)
 @given(chain_states())
 def test_net_drag_wrench_vanishes(state):
     """Low Reynolds number force balance: sum of world drag forces and moments is zero."""
     chain, alpha, alpha_dot = state
     alpha_dot = unit(alpha_dot)
-    xi = chain.body_velocity(alpha, alpha_dot)
-    poses, vel = link_world_velocities(chain.link_lengths, chain.frame, alpha, alpha_dot, xi)
-    wrench = drag_wrenches(chain.link_lengths, drags_of(chain), poses, vel)
+    _, _, wrench = solved_link_wrenches(chain, alpha, alpha_dot)
     scale = np.abs(wrench).sum() + 1e-12
     np.testing.assert_allclose(wrench.sum(axis=0), 0.0, atol=1e-7 * scale)
 
@@ -68,9 +74,7 @@ def test_net_drag_wrench_vanishes(state):
 def test_power_is_minus_force_dot_velocity_and_nonnegative(state):
     chain, alpha, alpha_dot = state
     alpha_dot = unit(alpha_dot)
-    xi = chain.body_velocity(alpha, alpha_dot)
-    poses, vel = link_world_velocities(chain.link_lengths, chain.frame, alpha, alpha_dot, xi)
-    wrench = drag_wrenches(chain.link_lengths, drags_of(chain), poses, vel)
+    poses, vel, wrench = solved_link_wrenches(chain, alpha, alpha_dot)
     # P = -sum(F . centre velocity + torque * omega); torque = moment about origin - p x F.
     power = -np.sum(wrench[:, :2] * vel[:, :2]) - np.sum(
         (wrench[:, 2] - poses[:, 0] * wrench[:, 1] + poses[:, 1] * wrench[:, 0]) * vel[:, 2]
