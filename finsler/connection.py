@@ -228,7 +228,7 @@ class PiecewiseConnection:
     def _check_planar(self):
         if self.system.shape_dim != 2:
             raise ValueError(
-                f"system must have a 2-D shape space for fan, got m={self.system.shape_dim}"
+                f"system must have a 2-D shape space for cone fans, got m={self.system.shape_dim}"
             )
 
     def _fans(self, alpha, resolution, bisections):

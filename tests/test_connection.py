@@ -96,7 +96,9 @@ def test_fan_of_a_reversible_system_is_one_sector():
 
 
 def test_fan_needs_a_two_dimensional_shape_space():
-    with pytest.raises(ValueError, match="system must have a 2-D shape space for fan, got m=1"):
+    with pytest.raises(
+        ValueError, match="system must have a 2-D shape space for cone fans, got m=1"
+    ):
         scaled_two_link().connection.fan([0.3])
     with pytest.raises(ValueError, match="resolution"):
         THREE.connection.fan([0.3, 0.1], resolution=4)
