@@ -15,7 +15,7 @@ $(STAMP): $(PY) pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(PY) -m analysis.demo
+	$(PY) -m analysis.app.demo
 
 # The full three-link study (several minutes; `make demo` runs its --quick version).
 paper: $(STAMP)

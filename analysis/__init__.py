@@ -1,32 +1,67 @@
-"""Analyses of locomotor systems: connections, gaits, displacement, cost, optimal gaits, output."""
+"""Analyses of locomotor systems: connections, gaits, displacement, cost, optimal gaits.
 
-from .conformance import CheckResult, ConformanceError, ConformanceReport, check_system
-from .cost import GaitCost, gait_cost
-from .gaits import AbstractGait, FourierGait, SineGait, WaypointGait
-from .height import FanGrid, HeightFunctions, fan_grid, first_harmonic, height_functions
-from .integrate import (
-    GaitSolution,
-    ReferenceRun,
-    Trajectory,
-    net_displacement,
-    reference_displacement,
-    solve_gait,
-    trajectory,
-)
-from .local_optimizer import LocalOptimum, fit_fourier, gait_objective, local_optimize
+Layers, each importing only those below it:
+
+- computation (this package's top-level modules and :mod:`analysis.optimal`): numpy and
+  scipy at import; cvxpy only when an optimisation runs;
+- output (:mod:`analysis.output`): matplotlib figures and rerun recordings;
+- application (:mod:`analysis.app`): the ``finsler`` command, config files, the demo.
+
+Every name below is resolved on first use (PEP 562), so ``import analysis`` costs nothing
+and loads none of scipy.optimize, cvxpy, matplotlib or rerun until an analysis needs them.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
+# Eager, and light (numpy and finsler only): the function ``analysis.motility`` must shadow the
+# submodule of the same name before anything imports the submodule.
 from .motility import connection_fan, even_part, motility, motility_difference, odd_part
-from .optimal import OptimalGait, optimize_gait
-from .prediction import Prediction, compare_prediction, motility_integral, predicted_displacement
-from .recording import RecordingError, record_runs, record_trajectory
-from .serpenoid import SerpenoidGait
-from .sweep import SweepError, SweepTable  # sweep() itself: analysis.sweep.sweep
-from .sysplotter import export_mat, link_chain_from_sysplotter, read_connection, read_system
 
-__all__: list[str] = [
+# name -> the module that owns it
+_OWNERS = {
+    **dict.fromkeys(("GaitCost", "gait_cost"), "cost"),
+    **dict.fromkeys(("AbstractGait", "FourierGait", "SineGait", "WaypointGait"), "gaits"),
+    **dict.fromkeys(
+        ("FanGrid", "HeightFunctions", "fan_grid", "first_harmonic", "height_functions"), "height"
+    ),
+    **dict.fromkeys(
+        (
+            "GaitSolution",
+            "ReferenceRun",
+            "Trajectory",
+            "net_displacement",
+            "reference_displacement",
+            "solve_gait",
+            "trajectory",
+        ),
+        "integrate",
+    ),
+    **dict.fromkeys(
+        ("LocalOptimum", "fit_fourier", "gait_objective", "local_optimize"), "local_optimizer"
+    ),
+    **dict.fromkeys(("OptimalGait", "optimize_gait"), "optimal"),
+    **dict.fromkeys(
+        ("Prediction", "compare_prediction", "motility_integral", "predicted_displacement"),
+        "prediction",
+    ),
+    "SerpenoidGait": "serpenoid",
+    **dict.fromkeys(("SweepError", "SweepTable"), "sweep"),  # sweep() itself: analysis.sweep
+    **dict.fromkeys(
+        ("export_mat", "link_chain_from_sysplotter", "read_connection", "read_system"),
+        "sysplotter",
+    ),
+    **dict.fromkeys(("RecordingError", "record_runs", "record_trajectory"), "output.recording"),
+}
+# The conformance check moved to finsler.testing (it tests finsler's contract).
+_MOVED = dict.fromkeys(
+    ("CheckResult", "ConformanceError", "ConformanceReport", "check_system"), "finsler.testing"
+)
+
+__all__ = [
     "AbstractGait",
-    "CheckResult",
-    "ConformanceError",
-    "ConformanceReport",
     "FanGrid",
     "FourierGait",
     "GaitCost",
@@ -35,15 +70,14 @@ __all__: list[str] = [
     "LocalOptimum",
     "OptimalGait",
     "Prediction",
-    "ReferenceRun",
     "RecordingError",
+    "ReferenceRun",
     "SerpenoidGait",
     "SineGait",
     "SweepError",
     "SweepTable",
     "Trajectory",
     "WaypointGait",
-    "check_system",
     "compare_prediction",
     "connection_fan",
     "even_part",
@@ -63,11 +97,54 @@ __all__: list[str] = [
     "odd_part",
     "optimize_gait",
     "predicted_displacement",
-    "reference_displacement",
     "read_connection",
     "read_system",
     "record_runs",
     "record_trajectory",
+    "reference_displacement",
     "solve_gait",
     "trajectory",
 ]
+
+
+def __getattr__(name):
+    if name in _OWNERS:
+        value = getattr(importlib.import_module(f"{__name__}.{_OWNERS[name]}"), name)
+        globals()[name] = value  # resolved once
+        return value
+    if name in _MOVED:
+        from finsler._compat import moved_name
+
+        return moved_name(__name__, name, _MOVED[name])
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_OWNERS))
+
+
+if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerly
+    from .cost import GaitCost, gait_cost
+    from .gaits import AbstractGait, FourierGait, SineGait, WaypointGait
+    from .height import FanGrid, HeightFunctions, fan_grid, first_harmonic, height_functions
+    from .integrate import (
+        GaitSolution,
+        ReferenceRun,
+        Trajectory,
+        net_displacement,
+        reference_displacement,
+        solve_gait,
+        trajectory,
+    )
+    from .local_optimizer import LocalOptimum, fit_fourier, gait_objective, local_optimize
+    from .optimal import OptimalGait, optimize_gait
+    from .output.recording import RecordingError, record_runs, record_trajectory
+    from .prediction import (
+        Prediction,
+        compare_prediction,
+        motility_integral,
+        predicted_displacement,
+    )
+    from .serpenoid import SerpenoidGait
+    from .sweep import SweepError, SweepTable
+    from .sysplotter import export_mat, link_chain_from_sysplotter, read_connection, read_system

@@ -15,7 +15,7 @@ from typing import final
 
 import numpy as np
 
-from finsler._validation import as_float_array, as_positive_scalar
+from finsler.validation import as_float_array, as_positive_scalar
 
 __all__ = ["AbstractGait", "FourierGait", "SineGait", "WaypointGait", "check_gait"]
 

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from finsler import AbstractDissipativeLocomotor, check_locomotor, se2
-from finsler._validation import as_float_array, as_int, as_positive_scalar
+from finsler.validation import as_float_array, as_int, as_positive_scalar
 
 from .gaits import check_gait
 

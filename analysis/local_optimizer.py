@@ -35,7 +35,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from finsler import AbstractLocomotor, se2
-from finsler._validation import as_int, as_positive_scalar, check_choice
+from finsler.validation import as_int, as_positive_scalar, check_choice
 
 from .gaits import AbstractGait, FourierGait, check_gait
 

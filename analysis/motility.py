@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from finsler import AbstractDissipativeLocomotor, ConeFan, check_locomotor
-from finsler._validation import as_float_array, broadcast_batch
+from finsler.validation import as_float_array, broadcast_batch
 
 __all__ = ["connection_fan", "even_part", "motility", "motility_difference", "odd_part"]
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from finsler import check_locomotor, se2
-from finsler._validation import as_float_array
+from finsler.validation import as_float_array
 
 from .gaits import WaypointGait
 from .integrate import solve_gait

@@ -21,7 +21,7 @@ from typing import final
 
 import numpy as np
 
-from finsler._validation import as_float_array, as_int, as_positive_scalar
+from finsler.validation import as_float_array, as_int, as_positive_scalar
 
 from .gaits import AbstractGait
 

@@ -38,7 +38,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from tqdm.auto import tqdm
 
 __all__ = ["SweepError", "SweepTable", "sweep"]
 
@@ -217,6 +216,8 @@ def sweep(function, parameters, executor=None, progress: bool = True, descriptio
     names = tuple(grid)
     points = [dict(zip(names, values, strict=True)) for values in itertools.product(*grid.values())]
     results = [None] * len(points)
+    from tqdm.auto import tqdm  # here: a progress bar only when a sweep runs
+
     with tqdm(total=len(points), desc=description, disable=not progress, unit="pt") as bar:
         if executor is None:
             for i, point in enumerate(points):

@@ -51,7 +51,7 @@ import numpy as np
 import scipy.io
 
 from finsler import check_locomotor
-from finsler._validation import as_float_array, as_int, as_positive_scalar
+from finsler.validation import as_float_array, as_int, as_positive_scalar
 from systems import FRAMES, LinkChain, ScaledDrag, ViscousDrag
 
 __all__ = [

@@ -9,7 +9,7 @@ from pathlib import Path
 from _timing import best_time  # benchmarks run as scripts: their folder is on sys.path
 
 from analysis import SineGait, record_trajectory, trajectory
-from analysis.demo import load_paper
+from analysis.app.demo import load_paper
 from systems import scaled_two_link
 
 

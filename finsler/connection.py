@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validation import as_float_array, as_int
+from .validation import as_float_array, as_int
 
 # Bisection steps on each boundary bracket of width 2π/resolution: both end far below
 # 1e-14 rad (one shape at the finer default resolution, grids at the cheaper one).

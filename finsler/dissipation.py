@@ -43,7 +43,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._linalg import SYM_INDEX, spd_solve, sym_inverse, sym_matvec, sym_solve
-from ._validation import as_float_array, check_choice
+from .validation import as_float_array, check_choice
 
 __all__ = ["SOLVERS", "ChannelDissipation", "ChannelState", "DissipationMinimum"]
 

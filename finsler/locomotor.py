@@ -17,10 +17,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validation import as_float_array, broadcast_batch, check_choice
 from .connection import PiecewiseConnection
 from .dissipation import SOLVERS, ChannelDissipation, ChannelState
 from .metric import PowerMetric
+from .validation import as_float_array, broadcast_batch, check_choice
 
 __all__ = ["AbstractDissipativeLocomotor", "AbstractLocomotor", "SolvedState", "check_locomotor"]
 

@@ -15,7 +15,7 @@ from typing import final
 
 import numpy as np
 
-from ._validation import as_float_array, as_int, as_positive_scalar, broadcast_batch
+from .validation import as_float_array, as_int, as_positive_scalar, broadcast_batch
 
 __all__ = ["AbstractFinslerMetric", "PowerMetric", "RiemannianMetric"]
 

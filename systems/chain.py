@@ -22,7 +22,7 @@ from typing import final
 import numpy as np
 
 from finsler import AbstractDissipativeLocomotor, ChannelDissipation, ChannelState, se2
-from finsler._validation import as_float_array
+from finsler.validation import as_float_array
 
 from .drag import ScaledDrag, ViscousDrag
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from finsler._validation import as_positive_scalar
+from finsler.validation import as_positive_scalar
 
 __all__ = ["ScaledDrag", "ViscousDrag"]
 

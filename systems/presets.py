@@ -5,7 +5,7 @@ from __future__ import annotations
 from .chain import LinkChain
 from .drag import ScaledDrag, ViscousDrag
 
-__all__ = ["purcell", "scaled_three_link", "scaled_two_link", "viscous_two_link"]
+__all__ = ["PRESETS", "purcell", "scaled_three_link", "scaled_two_link", "viscous_two_link"]
 
 
 def scaled_two_link(frame="com-mean") -> LinkChain:
@@ -32,3 +32,12 @@ def scaled_three_link(frame="com-mean") -> LinkChain:
     return LinkChain(
         [1 / 3, 1 / 3, 1 / 3], ScaledDrag(forward=1.0, backward=4.0, lateral=2.0), frame
     )
+
+
+PRESETS = {
+    "scaled_two_link": scaled_two_link,
+    "viscous_two_link": viscous_two_link,
+    "purcell": purcell,
+    "scaled_three_link": scaled_three_link,
+}
+"""The presets by name (as the ``finsler`` command and config files spell them)."""

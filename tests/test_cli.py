@@ -18,8 +18,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from analysis.cli import main, sweep_point
-from analysis.config import ConfigError, gait_from_spec, system_from_spec
+from analysis.app.cli import main, sweep_point
+from analysis.app.config import ConfigError, gait_from_spec, system_from_spec
 from analysis.cost import gait_cost
 from analysis.gaits import SineGait, WaypointGait
 from systems import LinkChain, ScaledDrag, ViscousDrag, scaled_two_link
@@ -254,7 +254,7 @@ def test_bad_files(tmp_path):
     with pytest.raises(ConfigError, match=r"no \[system\] table"):
         system_from_spec(nosys)
     with pytest.raises(ConfigError, match="must end in .toml or .json"):
-        from analysis.config import load_config
+        from analysis.app.config import load_config
 
         load_config(tmp_path / "x.yaml")
 

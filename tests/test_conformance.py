@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import systems
-from analysis.conformance import ConformanceError, check_system
 from finsler import AbstractLocomotor
+from finsler.testing import ConformanceError, check_system
 from systems import LinkChain, ScaledDrag, ViscousDrag
 
 

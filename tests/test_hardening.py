@@ -29,9 +29,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import analysis
-from analysis import SineGait, WaypointGait, recording
-from analysis.config import gait_from_spec, system_from_spec
-from analysis.conformance import check_system
+from analysis import SineGait, WaypointGait
+from analysis.app.config import gait_from_spec, system_from_spec
+from analysis.output import recording
 from analysis.sweep import sweep
 from analysis.sysplotter import (
     connection_struct,
@@ -41,6 +41,7 @@ from analysis.sysplotter import (
     read_system,
 )
 from finsler import ChannelDissipation, RiemannianMetric, se2
+from finsler.testing import check_system
 from systems import (
     LinkChain,
     ScaledDrag,

@@ -10,10 +10,9 @@ from analysis.height import (
     first_harmonic,
     height_functions,
     lie_bracket,
-    plot_fan_maps,
-    plot_height_functions,
 )
-from analysis.plots import pattern_label
+from analysis.output.height_plots import plot_fan_maps, plot_height_functions
+from analysis.output.plots import pattern_label
 from finsler import se2
 from systems import purcell, scaled_three_link, scaled_two_link
 

@@ -16,14 +16,14 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.conformance import check_system
 from analysis.cost import gait_cost
 from analysis.gaits import SineGait
 from analysis.integrate import net_displacement, trajectory
 from analysis.motility import connection_fan
-from analysis.recording import record_trajectory
+from analysis.output.recording import record_trajectory
 from finsler import AbstractDissipativeLocomotor, ChannelDissipation
-from finsler._validation import as_positive_scalar
+from finsler.testing import check_system
+from finsler.validation import as_positive_scalar
 
 TWO_PI = 2 * np.pi
 
@@ -74,7 +74,7 @@ class SerpenoidBackbone(AbstractDissipativeLocomotor):
         theta = alpha @ nb.T  # [N, Q]
         return pos, theta, dpos
 
-    # Drawing: analysis.plots/recording draw a body as short straight segments with
+    # Drawing: analysis.output.plots/recording draw a body as short straight segments with
     # link_lengths and link_poses (as a LinkChain has); here one per quadrature node.
     @property
     def n_links(self):

@@ -6,8 +6,8 @@ import pytest
 import rerun as rr
 
 from analysis.optimal import optimize_gait
-from analysis.optimal.figures import plot_optimal_gait
-from analysis.optimal.recording import record_optimisation
+from analysis.output.optimal_figures import plot_optimal_gait
+from analysis.output.optimal_recording import record_optimisation
 from systems import purcell, scaled_two_link
 
 

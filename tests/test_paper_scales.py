@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from analysis import SineGait, net_displacement
-from analysis.demo import load_paper
+from analysis.app.demo import load_paper
 from systems import LinkChain, ViscousDrag, scaled_two_link, viscous_two_link
 
 run = load_paper("scales_and_locomotion")

@@ -13,7 +13,7 @@ from matplotlib.figure import Figure
 from matplotlib.quiver import Quiver
 
 from analysis import SineGait, compare_prediction, motility, trajectory
-from analysis.plots import (
+from analysis.output.plots import (
     pattern_label,
     plot_endpoint,
     plot_gait_area,

@@ -20,7 +20,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from analysis import SineGait, trajectory
-from analysis.recording import RecordingError, record_runs, record_trajectory
+from analysis.output.recording import RecordingError, record_runs, record_trajectory
 from finsler import se2
 from systems import scaled_three_link, scaled_two_link, viscous_two_link
 

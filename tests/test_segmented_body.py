@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from analysis import SineGait, record_trajectory, trajectory
-from analysis.plots import SegmentedBody, world_link_segments
+from analysis.output.plots import SegmentedBody, world_link_segments
 from finsler import AbstractDissipativeLocomotor, ChannelDissipation
 from systems import purcell, scaled_two_link
 

@@ -8,9 +8,7 @@ degenerate optimum of non-reversible systems, invisible in ``u``) is extracted s
 
 from __future__ import annotations
 
-import contourpy
 import numpy as np
-from matplotlib.path import Path as MplPath
 from scipy import optimize
 
 from analysis.gaits import FourierGait, WaypointGait
@@ -47,6 +45,8 @@ def _oriented_boundaries(lines, grid, orientation, n_points):
     Nesting parity decides: a loop inside an odd number of others bounds a hole.
     """
     loops = [ln for ln in lines if ln.shape[0] >= 4 and abs(signed_area(ln)) >= 2 * grid.spacing**2]
+    from matplotlib.path import Path as MplPath  # here: keeps matplotlib out of import
+
     paths = [MplPath(ln) for ln in loops]
     out = []
     for i, ln in enumerate(loops):
@@ -105,6 +105,8 @@ def level_set_loops(u, grid: ShapeGrid, orientation: str, levels=LEVELS, n_point
     if top <= 0:
         return []
     c = grid.centres
+    import contourpy  # here: only level-set extraction needs it
+
     gen = contourpy.contour_generator(c, c, u.T / top, line_type="Separate")
     out = []
     for level in levels:

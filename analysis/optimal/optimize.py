@@ -11,7 +11,7 @@ from __future__ import annotations
 from analysis.gaits import SineGait, WaypointGait
 from analysis.local_optimizer import fit_fourier
 from finsler import AbstractDissipativeLocomotor
-from finsler._validation import as_int, as_positive_scalar
+from finsler.validation import as_int, as_positive_scalar
 
 from .extract import best_stroke, level_set_loops, signed_area
 from .interval import optimize_interval

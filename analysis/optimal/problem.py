@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from analysis.gaits import AbstractGait, check_gait
-from finsler._validation import as_positive_scalar, check_choice
+from finsler.validation import as_positive_scalar, check_choice
 
 __all__ = [
     "OBJECTIVES",

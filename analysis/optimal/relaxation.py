@@ -45,7 +45,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import cvxpy as cp
 import numpy as np
 import scipy.sparse as sp
 
@@ -228,6 +227,8 @@ class GridRelaxation:
     """
 
     def __init__(self, data: RelaxationData, orientation: str, length_budget: bool = False):
+        import cvxpy as cp  # here: cvxpy is imported only when an optimisation runs
+
         if orientation not in ORIENTATIONS:
             raise ValueError(f"orientation must be one of {ORIENTATIONS}, got {orientation!r}")
         self.data, self.orientation = data, orientation
@@ -258,7 +259,7 @@ class GridRelaxation:
         self.lam.value, self.min_area.value = float(lam), float(min_area)
         if max_length is not None:
             self.max_length.value = float(max_length)
-        self.problem.solve(solver=cp.CLARABEL)
+        self.problem.solve(solver="CLARABEL")
         status = self.problem.status
         if status in ("unbounded", "unbounded_inaccurate"):
             return RelaxedSolution(

@@ -27,7 +27,7 @@ from scipy.integrate import simpson
 
 from analysis import FourierGait, SineGait, WaypointGait, motility, net_displacement, trajectory
 from analysis.cost import gait_cost
-from analysis.plots import (
+from analysis.output.plots import (
     pattern_label,
     plot_endpoint,
     plot_gait_area,
@@ -35,8 +35,8 @@ from analysis.plots import (
     plot_quadrant_map,
     plot_slope_field,
 )
+from analysis.output.recording import RecordingError, record_runs
 from analysis.prediction import compare_prediction
-from analysis.recording import RecordingError, record_runs
 from finsler import AbstractLocomotor, se2
 from systems import purcell, scaled_two_link, viscous_two_link
 

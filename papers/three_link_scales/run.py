@@ -31,10 +31,11 @@ import numpy as np  # noqa: E402
 from matplotlib.patches import Wedge  # noqa: E402
 
 from analysis import SineGait, WaypointGait, net_displacement  # noqa: E402
-from analysis.height import fan_grid, height_functions, plot_fan_maps, plot_height_functions  # noqa: E402
+from analysis.height import fan_grid, height_functions  # noqa: E402
 from analysis.local_optimizer import gait_objective, local_optimize, turning_number  # noqa: E402
 from analysis.optimal import optimize_gait  # noqa: E402
-from analysis.plots import pattern_label  # noqa: E402
+from analysis.output.height_plots import plot_fan_maps, plot_height_functions  # noqa: E402
+from analysis.output.plots import pattern_label  # noqa: E402
 from analysis.serpenoid import SerpenoidGait  # noqa: E402
 from systems import LinkChain, ViscousDrag, purcell, scaled_three_link, scaled_two_link  # noqa: E402
 

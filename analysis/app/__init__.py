@@ -1,0 +1,1 @@
+"""The application layer: the ``finsler`` command, its config files and the demo."""

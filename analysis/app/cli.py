@@ -1,0 +1,582 @@
+"""The ``finsler`` command line: connections, gaits, optimal gaits, papers and sweeps.
+
+Run ``finsler --help`` or ``finsler COMMAND --help``. Bad input ends with exit status 2
+and one line on stderr (``finsler: error: ...``), never a traceback; ``--debug`` shows
+the traceback of unexpected failures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import concurrent.futures
+import contextlib
+import functools
+import json
+import numbers
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import numpy as np
+
+# Only what `finsler --help` needs is imported here; each command imports its own work, so
+# that start-up stays close to `import numpy` (measured in BENCHMARKS.md).
+from analysis.app.errors import ConfigError, UsageError
+from analysis.sweep import SweepError
+from systems.presets import PRESETS as SYSTEM_PRESETS
+
+__all__ = ["SWEEP_DEFAULTS", "build_parser", "main", "sweep_point"]
+
+_EXAMPLES = """\
+examples:
+  finsler connection scaled_two_link --plot motility.png
+  finsler connection scaled_three_link --at 0.5 -0.3 --plot fan.png
+  finsler gait scaled_two_link --amplitude 1.0 --rrd run.rrd
+  finsler gait my_swimmer.toml
+  finsler optimize scaled_three_link --objective efficiency --joint-limit 1.5
+  finsler paper scales_and_locomotion
+  finsler sweep --param drag_bw_ratio=1,2,4,8 --param amplitude=0.5:1.5:3 --csv out.csv
+
+SYSTEM is a preset ({presets}) or a .toml/.json file with a [system] table
+(and optionally a [gait] table); see analysis/config.py for the format.
+"""
+
+
+def _error_line(exc) -> str:
+    return " ".join(str(exc).split())
+
+
+# ---------------------------------------------------------------------- helpers
+def _file_gait(spec):
+    """The ``[gait]`` table of a config file, or an empty one."""
+    from analysis.app.config import load_config
+
+    if Path(spec).suffix in (".toml", ".json"):
+        return load_config(spec).get("gait", {})
+    return {}
+
+
+def _gait(args, system):
+    from analysis.app.config import gait_from_spec
+
+    spec = dict(_file_gait(args.system))
+    for key in ("amplitude", "offset", "phase"):
+        value = getattr(args, key)
+        if value is not None:
+            spec[key] = value[0] if len(value) == 1 else value
+    if args.period is not None:
+        spec["period"] = args.period
+    if any(getattr(args, k) is not None for k in ("amplitude", "offset", "phase", "period")):
+        spec.setdefault("type", "sine")
+    return gait_from_spec(spec, system.shape_dim, where="gait")
+
+
+@contextlib.contextmanager
+def _busy(description):
+    """An indeterminate tqdm bar that ticks while a long call runs (on a terminal only)."""
+    done = threading.Event()
+    from tqdm.auto import tqdm
+
+    bar = tqdm(desc=description, unit="s", bar_format="{desc}: {elapsed}", disable=None)
+
+    def tick():
+        while not done.wait(0.5):
+            bar.update()
+
+    thread = threading.Thread(target=tick, daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        done.set()
+        thread.join()
+        bar.close()
+
+
+def _figure(path, draw):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(9, 3.2), layout="constrained")
+    draw(fig)
+    fig.savefig(path, dpi=120)
+    print(f"wrote {path}")
+
+
+def _vector(v):
+    return "(" + ", ".join(f"{x:+.6g}" for x in np.asarray(v).ravel()) + ")"
+
+
+# ---------------------------------------------------------------------- connection
+def _cmd_connection(args):
+    from analysis.app.config import system_from_spec
+
+    system = system_from_spec(args.system)
+    m = system.shape_dim
+    lo, hi = args.range
+    if not lo < hi:
+        raise UsageError(f"--range must have MIN < MAX, got {lo} {hi}")
+    if args.points < 2:
+        raise UsageError(f"--points must be >= 2, got {args.points}")
+    axis = np.linspace(lo, hi, args.points)
+    if args.mat:
+        from analysis.sysplotter import export_mat
+
+        print(f"wrote {export_mat(args.mat, system, [axis] * m)}")
+    if m == 1:
+        _connection_1d(system, axis, args)
+    elif m == 2:
+        _connection_fan(system, args)
+        if args.grid_plot:
+            _fan_grid(system, axis, args.grid_plot)
+    else:
+        raise UsageError(f"connection tables and plots need m = 1 or 2; this system has m={m}")
+    return 0
+
+
+def _connection_1d(system, axis, args):
+    from analysis.motility import motility
+
+    a_plus, a_minus = motility(system, axis[:, None])
+    header = "alpha,Aplus_x,Aplus_y,Aplus_theta,Aminus_x,Aminus_y,Aminus_theta"
+    rows = np.column_stack([axis, a_plus, a_minus])
+    if args.csv:
+        np.savetxt(args.csv, rows, delimiter=",", header=header, comments="", fmt="%.17g")
+        print(f"wrote {args.csv}")
+    else:
+        print(header.replace(",", "  "))
+        for row in rows:
+            print("  ".join(f"{v:+.6f}" for v in row))
+    if args.plot:
+        from analysis.output.plots import plot_motility
+
+        _figure(args.plot, lambda fig: plot_motility(fig.subplots(1, 3), axis, a_plus, a_minus))
+
+
+def _connection_fan(system, args):
+    from analysis.motility import connection_fan
+
+    at = np.zeros(2) if args.at is None else np.asarray(args.at, dtype=float)
+    if at.shape != (2,):
+        raise UsageError(f"--at needs 2 values for this system, got {at.size}")
+    fan = connection_fan(system, at)
+    print(f"connection fan at alpha = {_vector(at)}: {len(fan.sectors)} cone(s)")
+    for s in fan.sectors:
+        pattern = "".join("R" if b else "S" for b in s.pattern)
+        print(
+            f"  {np.degrees(s.start):8.3f} deg to {np.degrees(s.stop):8.3f} deg  "
+            f"pattern {pattern or '-':6s} A_s = {np.array2string(s.linear_map, precision=5)}".replace(
+                "\n", ""
+            )
+        )
+    if args.plot:
+        phi = np.linspace(0, 2 * np.pi, 721)
+        xi = system.body_velocity(at, np.stack([np.cos(phi), np.sin(phi)], axis=-1))
+
+        def draw(fig):
+            for k, ax in enumerate(fig.subplots(1, 3)):
+                ax.plot(np.degrees(phi), xi[:, k], color="k")
+                for s in fan.sectors:
+                    ax.axvline(np.degrees(s.start) % 360, color="tab:red", lw=0.8, ls="--")
+                ax.set_xlabel("direction of shape velocity (deg)")
+                ax.set_title(["$\\xi_x$", "$\\xi_y$", "$\\omega$"][k] + " per unit speed")
+            fig.suptitle(f"connection fan at alpha = {_vector(at)} (dashed: cone boundaries)")
+
+        _figure(args.plot, draw)
+
+
+def _fan_grid(system, axis, path):
+    from analysis.height import fan_grid
+    from analysis.output.height_plots import plot_fan_maps
+
+    grid = np.stack(np.meshgrid(axis, axis, indexing="ij"), axis=-1)
+    fan = fan_grid(system, grid)
+    counts = fan.n_sectors
+    print(f"cones per shape on the {axis.size}x{axis.size} grid: {counts.min()} to {counts.max()}")
+    fig = plot_fan_maps(fan, axis, axis, title=repr(system))
+    fig.savefig(path, dpi=110)
+    print(f"wrote {path}")
+
+
+# ---------------------------------------------------------------------- gait
+def _cmd_gait(args):
+    from analysis.app.config import system_from_spec
+    from analysis.cost import gait_cost
+
+    system = system_from_spec(args.system)
+    gait = _gait(args, system)
+    cost = gait_cost(system, gait)
+    result = {
+        "displacement": cost.displacement.tolist(),
+        "energy": cost.energy,
+        "metric_length": cost.metric_length,
+        "cost_of_transport": cost.cost_of_transport,
+        "efficiency": cost.efficiency,
+        "reversed_displacement": cost.reversed.displacement.tolist(),
+        "reversed_efficiency": cost.reversed.efficiency,
+    }
+    if args.json:
+        print(json.dumps(result))
+    else:
+        print(f"system:       {system!r}")
+        print(f"gait:         {gait!r}")
+        print(f"displacement: {_vector(cost.displacement)}  (x, y, theta in the start body frame)")
+        print(f"energy:       {cost.energy:.6g}   metric length: {cost.metric_length:.6g}")
+        print(
+            f"efficiency:   {cost.efficiency:+.6g}   cost of transport: {cost.cost_of_transport:.6g}"
+        )
+        print(
+            f"reversed:     {_vector(cost.reversed.displacement)}  efficiency {cost.reversed.efficiency:+.6g}"
+        )
+    if args.rrd:
+        from analysis.integrate import trajectory
+        from analysis.output.recording import record_trajectory
+
+        traj = trajectory(system, gait, n_samples=args.samples)
+        path = record_trajectory(traj, system, args.rrd, periods=args.periods)
+        print(f"wrote {path}  (open with: rerun {path})")
+    return 0
+
+
+# ---------------------------------------------------------------------- optimize
+def _cmd_optimize(args):
+    from analysis.app.config import system_from_spec
+    from analysis.optimal import optimize_gait
+
+    system = system_from_spec(args.system)
+    options = {
+        k: getattr(args, k)
+        for k in ("joint_limit", "grid", "max_length")
+        if getattr(args, k) is not None
+    }
+    if args.min_area:
+        options["min_area"] = args.min_area
+    if args.min_amplitude:
+        options["min_amplitude"] = args.min_amplitude
+    with _busy(f"optimising ({args.objective})"):
+        result = optimize_gait(system, args.objective, refine=not args.no_refine, **options)
+    print(f"objective:          {result.objective}")
+    print(f"value (exact):      {result.value:+.6g}")
+    print(f"first-order value:  {result.first_order_value:+.6g}")
+    print(f"upper bound:        {result.bound:+.6g}   gap: {result.gap:.3g}")
+    print(f"gait:               {result.gait!r}")
+    if args.plot:
+        from analysis.output.optimal_figures import plot_optimal_gait
+
+        plot_optimal_gait(result, args.plot)
+        print(f"wrote {args.plot}")
+    if args.rrd:
+        from analysis.output.optimal_recording import record_optimisation
+
+        print(f"wrote {record_optimisation(result, system, args.rrd)}")
+    return 0
+
+
+# ---------------------------------------------------------------------- paper
+def _papers_root():
+    return Path(__file__).resolve().parents[2] / "papers"
+
+
+def _cmd_paper(args):
+    root = _papers_root()
+    papers = sorted(p.parent.name for p in root.glob("*/run.py")) if root.is_dir() else []
+    if args.name is None:
+        if not papers:
+            raise UsageError(f"no paper folders found in {root}")
+        print("paper folders (run one with: finsler paper NAME [-- options]):")
+        for name in papers:
+            print(f"  {name}")
+        return 0
+    if args.name not in papers:
+        raise UsageError(f"unknown paper {args.name!r}; available: {papers}")
+    extra = args.extra[1:] if args.extra[:1] == ["--"] else args.extra
+    command = [sys.executable, str(root / args.name / "run.py"), *extra]
+    return subprocess.run(command, cwd=root.parent, check=False).returncode
+
+
+# ---------------------------------------------------------------------- sweep
+SWEEP_DEFAULTS = {
+    "n_links": 2,
+    "drag_coefficient": 1.0,
+    "drag_ratio": 2.0,
+    "drag_bw_ratio": 4.0,
+    "amplitude": 1.0,
+    "phase_lag": np.pi / 2,
+}
+_MEASURES = ("displacement", "cost", "best_efficiency")
+
+
+def sweep_point(
+    n_links, drag_coefficient, drag_ratio, drag_bw_ratio, amplitude, phase_lag, measure
+):
+    """One sweep point: an equal-link chain in sysplotter's parameters and a sine gait.
+
+    Joint ``j`` runs ``amplitude * sin(t - j * phase_lag)`` (a travelling wave for
+    ``n_links > 2``). ``measure`` is ``"displacement"`` (dx, dy, dtheta), ``"cost"``
+    (energy, metric length, efficiency and displacement) or ``"best_efficiency"`` (the
+    efficiency-optimal gait of :func:`analysis.optimal.optimize_gait`, 1-D or 2-D).
+    """
+    from analysis.cost import gait_cost
+    from analysis.gaits import SineGait
+    from analysis.integrate import net_displacement
+
+    integral = isinstance(n_links, numbers.Real) and float(n_links).is_integer()
+    if isinstance(n_links, bool) or not integral or n_links < 2:
+        raise ValueError(f"n_links must be an integer >= 2, got {n_links!r}")
+    from analysis.sysplotter import link_chain_from_sysplotter
+
+    system = link_chain_from_sysplotter(
+        [1.0] * int(n_links),
+        drag_coefficient=drag_coefficient,
+        drag_ratio=drag_ratio,
+        drag_bw_ratio=drag_bw_ratio,
+    )
+    if measure == "best_efficiency":
+        from analysis.optimal import optimize_gait
+
+        return {"best_efficiency": optimize_gait(system, "efficiency").value}
+    m = system.shape_dim
+    gait = SineGait([amplitude] * m, phase=[-j * phase_lag for j in range(m)])
+    if measure == "displacement":
+        dx, dy, dth = net_displacement(system, gait)
+        return {"dx": dx, "dy": dy, "dtheta": dth}
+    cost = gait_cost(system, gait)
+    return {
+        "dx": cost.displacement[0],
+        "energy": cost.energy,
+        "metric_length": cost.metric_length,
+        "efficiency": cost.efficiency,
+    }
+
+
+def _parse_values(name, text):
+    """``1,2,4`` or ``START:STOP:COUNT`` (inclusive linspace); ints stay ints."""
+    try:
+        if ":" in text:
+            start, stop, count = text.split(":")
+            values = np.linspace(float(start), float(stop), int(count)).tolist()
+        else:
+            values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise UsageError(
+            f"--param {name}: values must be a comma list (1,2,4) or START:STOP:COUNT, got {text!r}"
+        ) from None
+    if not values:
+        raise UsageError(f"--param {name}: no values")
+    if name == "n_links":
+        if not all(float(v).is_integer() and v >= 2 for v in values):
+            raise UsageError(f"--param n_links: values must be integers >= 2, got {text!r}")
+        return [int(v) for v in values]
+    return values
+
+
+def _executor(args):
+    if args.dask and args.workers is not None:
+        raise UsageError("give either --workers or --dask, not both")
+    if args.workers is not None:
+        if args.workers < 1:
+            raise UsageError(f"--workers must be >= 1, got {args.workers}")
+        return concurrent.futures.ProcessPoolExecutor(args.workers), None
+    if args.dask:
+        try:
+            import distributed
+        except ImportError:
+            raise UsageError(
+                "--dask needs dask.distributed: pip install 'finsler-locomotion[dask]'"
+            ) from None
+        client = distributed.Client(args.dask)
+        return client.get_executor(), client
+    return None, None
+
+
+def _cmd_sweep(args):
+    grid = {}
+    for item in args.param or []:
+        name, sep, text = item.partition("=")
+        if not sep:
+            raise UsageError(f"--param must look like NAME=VALUES, got {item!r}")
+        if name not in SWEEP_DEFAULTS:
+            raise UsageError(f"--param {name}: unknown; sweepable: {sorted(SWEEP_DEFAULTS)}")
+        grid[name] = _parse_values(name, text)
+    if not grid:
+        raise UsageError(
+            f"give at least one --param NAME=VALUES; sweepable: {sorted(SWEEP_DEFAULTS)}"
+        )
+    fixed = {k: v for k, v in SWEEP_DEFAULTS.items() if k not in grid}
+    function = functools.partial(sweep_point, measure=args.measure, **fixed)
+    executor, client = _executor(args)
+    try:
+        from analysis.sweep import sweep
+
+        table = sweep(function, grid, executor=executor, description=f"sweep ({args.measure})")
+    finally:
+        if client is not None:
+            client.close()
+        elif executor is not None:
+            executor.shutdown()
+    if args.csv:
+        table.to_csv(args.csv)
+        print(f"wrote {args.csv} ({len(table)} rows)")
+    else:
+        print("  ".join(f"{c:>14s}" for c in table.columns))
+        for row in table.rows:
+            print("  ".join(f"{v:>14.6g}" for v in row))
+    return 0
+
+
+# ---------------------------------------------------------------------- parser
+def _add_system(p):
+    p.add_argument(
+        "system",
+        metavar="SYSTEM",
+        help=f"preset ({', '.join(SYSTEM_PRESETS)}) or a .toml/.json file",
+    )
+
+
+def _add_gait(p):
+    g = p.add_argument_group("gait (a sine per joint; overrides the file's [gait] table)")
+    g.add_argument("--amplitude", type=float, nargs="+", help="amplitude(s), radians (default 1)")
+    g.add_argument("--offset", type=float, nargs="+", help="centre shape(s), radians")
+    g.add_argument("--phase", type=float, nargs="+", help="phase(s), radians")
+    g.add_argument("--period", type=float, help="period (default 2 pi)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``finsler`` command."""
+    parser = argparse.ArgumentParser(
+        prog="finsler",
+        description="Geometric mechanics of drag-dominated locomotion with direction-dependent "
+        "(scaled) drag: connections, gaits, costs, optimal gaits and parameter sweeps.",
+        epilog=_EXAMPLES.format(presets=", ".join(SYSTEM_PRESETS)),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--debug", action="store_true", help="show tracebacks of failures")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    p = sub.add_parser(
+        "connection",
+        help="tabulate/plot the connection: A+ and A- (one joint) or the cone fan (two joints)",
+        description="One joint: the motility functions A+(alpha) (shape velocity > 0) and "
+        "A-(alpha) (< 0) on a grid. Two joints: the fan of cones at one shape (--at), each "
+        "with its drag pattern (S smooth, R rough) and linear map. Body velocity is "
+        "xi = A alpha_dot (sysplotter stores -A).",
+    )
+    _add_system(p)
+    p.add_argument("--range", type=float, nargs=2, default=(-1.5, 1.5), metavar=("MIN", "MAX"))
+    p.add_argument("--points", type=int, default=31, help="grid points per joint (default 31)")
+    p.add_argument("--at", type=float, nargs="+", help="shape of the fan (two joints), default 0 0")
+    p.add_argument("--csv", help="write the one-joint table to this CSV file")
+    p.add_argument("--plot", help="write a figure (PNG): A+/A- curves, or the fan at --at")
+    p.add_argument("--grid-plot", help="two joints: write maps of the fan over the grid (PNG)")
+    p.add_argument("--mat", help="export the grid to a sysplotter-style .mat file")
+    p.set_defaults(run=_cmd_connection)
+
+    p = sub.add_parser(
+        "gait",
+        help="run a gait: net displacement, energy, metric length, efficiency",
+        description="Integrates one period exactly (drag-pattern switches located) and prints "
+        "the net displacement in the starting body frame, the energy, the Finsler (metric) "
+        "length, efficiency (x per metric length), and the same for the reversed gait.",
+    )
+    _add_system(p)
+    _add_gait(p)
+    p.add_argument("--rrd", help="also write a rerun recording (.rrd) of the run")
+    p.add_argument("--periods", type=int, default=1, help="periods in the recording (default 1)")
+    p.add_argument("--samples", type=int, default=241, help="time samples in the recording")
+    p.add_argument("--json", action="store_true", help="print the results as one JSON line")
+    p.set_defaults(run=_cmd_gait)
+
+    p = sub.add_parser(
+        "optimize",
+        help="find the displacement- or efficiency-optimal gait, with a certified gap",
+        description="Convex relaxation on a shape grid (exact for one joint), extraction and "
+        "local refinement on the exact dynamics; prints the value, the bound and the gap.",
+    )
+    _add_system(p)
+    p.add_argument("--objective", choices=("displacement", "efficiency"), default="efficiency")
+    p.add_argument("--joint-limit", type=float, help="|alpha_k| <= LIMIT (default pi)")
+    p.add_argument("--grid", type=int, help="cells per axis")
+    p.add_argument(
+        "--max-length", type=float, help="metric-length budget (two joints, displacement)"
+    )
+    p.add_argument("--min-area", type=float, default=0.0, help="smallest loop area (two joints)")
+    p.add_argument(
+        "--min-amplitude", type=float, default=0.0, help="smallest half-width (one joint)"
+    )
+    p.add_argument("--no-refine", action="store_true", help="skip the local refinement")
+    p.add_argument("--plot", help="write a figure of the optimal gait (PNG)")
+    p.add_argument("--rrd", help="write a rerun recording of the optimisation")
+    p.set_defaults(run=_cmd_optimize)
+
+    p = sub.add_parser(
+        "paper",
+        help="reproduce a paper folder (papers/NAME/run.py); no NAME lists them",
+        description="Runs papers/NAME/run.py from the repository root; options after -- are "
+        "passed on (e.g. finsler paper three_link_scales -- --quick).",
+    )
+    p.add_argument("name", nargs="?", metavar="NAME")
+    p.add_argument("extra", nargs=argparse.REMAINDER, help="options for run.py (after --)")
+    p.set_defaults(run=_cmd_paper)
+
+    p = sub.add_parser(
+        "sweep",
+        help="evaluate an analysis over a parameter grid (in-process, processes, or Dask)",
+        description="Equal-link chains in sysplotter's parameters with a sine gait (joint j: "
+        "amplitude*sin(t - j*phase_lag)). Sweepable: "
+        + ", ".join(f"{k} (default {v:.4g})" for k, v in SWEEP_DEFAULTS.items())
+        + ". Values: 1,2,4 or START:STOP:COUNT.",
+    )
+    p.add_argument(
+        "--param", action="append", metavar="NAME=VALUES", help="a swept parameter (repeatable)"
+    )
+    p.add_argument(
+        "--measure",
+        choices=_MEASURES,
+        default="cost",
+        help="per point: displacement (dx, dy, dtheta), cost (dx, energy, metric length, "
+        "efficiency; default) or best_efficiency (value of the efficiency-optimal gait)",
+    )
+    p.add_argument("--workers", type=int, help="run on this many local processes")
+    p.add_argument(
+        "--dask", metavar="ADDRESS", help="run on a Dask scheduler, e.g. tcp://host:8786"
+    )
+    p.add_argument("--csv", help="write the table to this CSV file")
+    p.set_defaults(run=_cmd_sweep)
+    return parser
+
+
+def main(argv=None) -> int:
+    """Run the ``finsler`` command; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except (UsageError, ConfigError) as exc:
+        print(f"finsler: error: {_error_line(exc)}", file=sys.stderr)
+        return 2
+    except (ValueError, TypeError, SweepError) as exc:
+        if args.debug:
+            raise
+        print(f"finsler: error: {_error_line(exc)}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # includes analysis.output.recording.RecordingError
+        if args.debug:
+            raise
+        print(f"finsler: error: {_error_line(exc)}", file=sys.stderr)
+        return 1
+    except Exception as exc:
+        if args.debug:
+            raise
+        print(
+            f"finsler: internal error: {type(exc).__name__}: {_error_line(exc)} "
+            f"(run with --debug for the traceback)",
+            file=sys.stderr,
+        )
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

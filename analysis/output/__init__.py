@@ -1,0 +1,1 @@
+"""The output layer: matplotlib figures and rerun recordings of what the computation layer finds."""

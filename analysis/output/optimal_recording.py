@@ -1,0 +1,103 @@
+r"""Rerun log of an optimisation: objective and bound per step, the current loop over the integrand.
+
+Timeline ``step`` (the Dinkelbach step, both orientations in sequence) carries
+
+``optimisation/lambda``, ``optimisation/phi``, ``optimisation/ratio``
+    :math:`\lambda_k`, :math:`\Phi(\lambda_k)` and the maximiser's ratio (Scalars);
+``optimisation/bound`` and ``optimisation/extracted``
+    the final bound and the extracted gait's first-order value (constant lines);
+``shape_space/u``
+    the step's relaxed indicator (image), and ``shape_space/loop`` the loop extracted from it;
+``shape_space/height`` (static)
+    the height function of the linear part, with ``shape_space/final`` and
+    ``shape_space/refined`` the final loops.
+
+The final gait's motion goes to a second file through :func:`analysis.output.recording.record_runs`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import rerun as rr
+
+from analysis.integrate import trajectory
+from analysis.optimal.extract import level_set_loops
+from analysis.optimal.result import OptimalGait
+from analysis.output.recording import record_runs
+
+__all__ = ["record_optimisation"]
+
+
+def _colour(values, vmax):
+    """Blue-white-red RGB image of a signed field."""
+    x = np.clip(values / max(vmax, 1e-300), -1.0, 1.0)
+    r = np.where(x > 0, 1.0, 1.0 + x)
+    b = np.where(x < 0, 1.0, 1.0 - x)
+    g = 1.0 - np.abs(x)
+    return (255 * np.stack([r, g, b], axis=-1)).astype(np.uint8)
+
+
+def _pixels(points, grid):
+    """Shape-space points to image pixel coordinates (row 0 at the top = largest alpha_2)."""
+    h = grid.spacing
+    col = (points[:, 0] + grid.limit) / h
+    row = (grid.limit - points[:, 1]) / h
+    return np.stack([col, row], axis=-1)
+
+
+def record_optimisation(result: OptimalGait, system, path, motion_path=None):
+    """Write the optimisation log (and optionally the final gait's motion) to ``.rrd`` files.
+
+    Parameters
+    ----------
+    result : OptimalGait
+        A 2-D result.
+    system : LinkChain
+    path : str or os.PathLike
+        The optimisation log, ending in ``.rrd``.
+    motion_path : str or os.PathLike, optional
+        Where to write the motion of the extracted and the refined gait.
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
+    if result.u is None or result.data is None:
+        raise ValueError("record_optimisation needs a 2-D result (with u and data)")
+    path = Path(path)
+    if path.suffix != ".rrd":
+        raise ValueError(f"path must end in .rrd, got {str(path)!r}")
+    grid = result.grid
+    rec = rr.RecordingStream("finsler-locomotion-optimal")
+    rec.save(path)
+    height = result.data.height()
+    rec.log(
+        "shape_space/height", rr.Image(_colour(height.T[::-1], np.abs(height).max())), static=True
+    )
+    for name, gait in (("final", result.gait), ("refined", result.refined_gait)):
+        pts = _pixels(gait(np.linspace(0, gait.period, 400)), grid)
+        rec.log(f"shape_space/{name}", rr.LineStrips2D([pts]), static=True)
+    for k, step in enumerate(result.history):
+        rec.set_time("step", sequence=k)
+        rec.log("optimisation/lambda", rr.Scalars(step.lam))
+        rec.log("optimisation/phi", rr.Scalars(step.phi))
+        if step.length > 0:
+            rec.log("optimisation/ratio", rr.Scalars(step.displacement / step.length))
+        rec.log("optimisation/bound", rr.Scalars(result.bound))
+        rec.log("optimisation/extracted", rr.Scalars(result.first_order_value))
+        top = max(float(step.u.max()), 1e-300)
+        rec.log("shape_space/u", rr.Image((255 * step.u.T[::-1] / top).astype(np.uint8)))
+        loops = level_set_loops(step.u, grid, step.orientation, levels=(0.5,))
+        strips = [_pixels(g(np.linspace(0, g.period, 200)), grid) for _, g in loops]
+        rec.log("shape_space/loop", rr.LineStrips2D(strips))
+    rec.flush()
+    rec.disconnect()
+    written = [path]
+    if motion_path is not None:
+        runs = {"extracted": trajectory(system, result.gait)}
+        if result.refinement is not None:
+            runs["refined"] = trajectory(system, result.refinement.gait)
+        written.append(record_runs(runs, system, motion_path, periods=3, name="optimal gait"))
+    return written

@@ -1,0 +1,514 @@
+r"""Reusable matplotlib figures for one-joint swimmers (the seed paper's Figs. 2–4).
+
+Every function draws on axes it is given and returns them; nothing here touches pyplot's
+global state, so the figures work under any backend (Agg included). The motility plots take
+arrays (``A_plus``, ``A_minus`` of ``shape=[n, 3]``, as returned by
+:func:`analysis.motility.motility`) so they draw whatever the caller computed; the quadrant map
+and the link geometry ask the system directly.
+
+Conventions: :math:`A^+` (red, right-pointing triangles) is used while :math:`\dot\alpha > 0`,
+:math:`A^-` (black, left-pointing triangles) while :math:`\dot\alpha < 0`, and the body
+velocity is :math:`\xi = A^\pm(\alpha)\,\dot\alpha` in the body frame.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+from matplotlib.colors import ListedColormap
+from matplotlib.patches import Patch
+
+from finsler import se2
+from finsler.validation import as_float_array
+
+__all__ = [
+    "COMPONENT_LABELS",
+    "MINUS_STYLE",
+    "PATTERN_COLOURS",
+    "PLUS_STYLE",
+    "SegmentedBody",
+    "check_segmented_body",
+    "pattern_label",
+    "plot_endpoint",
+    "plot_gait_area",
+    "plot_motility",
+    "plot_quadrant_map",
+    "plot_slope_field",
+    "world_link_segments",
+]
+
+PLUS_STYLE = {"color": "tab:red", "marker": ">"}
+MINUS_STYLE = {"color": "black", "marker": "<"}
+COMPONENT_LABELS = ("x", "y", r"\theta")
+PATTERN_COLOURS = {"SS": "#d9d9d9", "SR": "#fdd0a2", "RS": "#c6dbef", "RR": "#bcbddc"}
+_LINK_COLOURS = {False: "tab:blue", True: "tab:brown"}  # smooth, rough
+
+
+@runtime_checkable
+class SegmentedBody(Protocol):
+    """What a body must provide to be drawn: straight segments (links) posed in its body frame.
+
+    :class:`systems.LinkChain` is one; a continuous body provides short straight pieces
+    (see ``tests/test_new_system.py``). Drawing needs nothing of the physics.
+    """
+
+    @property
+    def n_links(self) -> int:
+        """Number of segments ``N``."""
+
+    @property
+    def link_lengths(self) -> np.ndarray:
+        """Segment lengths, ``shape=[N]``, tail first."""
+
+    @property
+    def total_length(self) -> float:
+        """Sum of the segment lengths (sets the scale of drawings)."""
+
+    def link_poses(self, alpha) -> np.ndarray:
+        """Segment centre poses in the body frame, ``shape=[..., N, 3]``."""
+
+
+def check_segmented_body(system, name: str = "system"):
+    """Raise ``TypeError`` unless ``system`` can be drawn (see :class:`SegmentedBody`)."""
+    if not isinstance(system, SegmentedBody):
+        raise TypeError(
+            f"{name} must provide n_links, link_lengths, total_length and link_poses(alpha) "
+            f"to be drawn (see analysis.output.plots.SegmentedBody), got {type(system).__name__}"
+        )
+    return system
+
+
+def pattern_label(pattern) -> np.ndarray:
+    """Drag pattern as text, tail link first: ``"S"`` smooth (forward), ``"R"`` rough.
+
+    Parameters
+    ----------
+    pattern : array_like of bool, shape=[..., N]
+        True where a link slides backward (as :meth:`systems.LinkChain.drag_pattern`).
+
+    Returns
+    -------
+    ndarray of str, shape=[...]
+    """
+    pattern = np.asarray(pattern)
+    if pattern.dtype != bool or pattern.ndim == 0:
+        raise TypeError(f"pattern must be a bool array of shape (..., N), got {pattern.dtype}")
+    letters = np.where(pattern, "R", "S")
+    out = letters[..., 0]
+    for k in range(1, pattern.shape[-1]):
+        out = np.char.add(out, letters[..., k])
+    return out
+
+
+def world_link_segments(system, alpha, g=None) -> np.ndarray:
+    """End points of every link, in the world frame when ``g`` is given.
+
+    Parameters
+    ----------
+    system : SegmentedBody
+        E.g. a :class:`systems.LinkChain`.
+    alpha : array_like, shape=[..., m]
+        Shapes.
+    g : array_like, shape=[..., 3], optional
+        World pose of the body frame at each shape; the body frame itself when omitted.
+
+    Returns
+    -------
+    ndarray, shape=[..., N, 2, 2]
+        ``[..., i, 0]`` is the tail end of link ``i``, ``[..., i, 1]`` its head end.
+    """
+    poses = check_segmented_body(system).link_poses(alpha)
+    if g is not None:
+        g = as_float_array(g, "g", trailing=3)
+        poses = se2.compose(g[..., None, :], poses)
+    half = (
+        0.5
+        * system.link_lengths[:, None]
+        * np.stack([np.cos(poses[..., 2]), np.sin(poses[..., 2])], axis=-1)
+    )
+    centre = poses[..., :2]
+    return np.stack([centre - half, centre + half], axis=-2)
+
+
+def _check_motility(alpha, a_plus, a_minus):
+    alpha = as_float_array(alpha, "alpha")
+    if alpha.ndim != 1:
+        raise ValueError(f"alpha must be 1-D (one joint), got shape {alpha.shape}")
+    a_plus = as_float_array(a_plus, "a_plus", trailing=3)
+    if a_plus.shape != alpha.shape + (3,):
+        raise ValueError(f"a_plus must have shape {alpha.shape + (3,)}, got {a_plus.shape}")
+    if a_minus is not None:
+        a_minus = as_float_array(a_minus, "a_minus", trailing=3)
+        if a_minus.shape != a_plus.shape:
+            raise ValueError(f"a_minus must have shape {a_plus.shape}, got {a_minus.shape}")
+    return alpha, a_plus, a_minus
+
+
+def _check_component(component):
+    if isinstance(component, bool) or component not in (0, 1, 2):
+        raise ValueError(f"component must be 0 (x), 1 (y) or 2 (theta), got {component!r}")
+    return int(component)
+
+
+def plot_motility(axes, alpha, a_plus, a_minus=None, components=(0, 1, 2), n_markers=13):
+    r"""Motility curves :math:`A^\pm_c(\alpha)` (the paper's Figs. 2(b) and 3(b)).
+
+    Parameters
+    ----------
+    axes : sequence of matplotlib Axes
+        One per entry of ``components``.
+    alpha : array_like, shape=[n]
+        Joint angles, increasing.
+    a_plus : array_like, shape=[n, 3]
+        :math:`A^+(\alpha)`; for a reversible system the motility :math:`A`.
+    a_minus : array_like, shape=[n, 3], optional
+        :math:`A^-(\alpha)`; omit for a reversible system (one curve, labelled :math:`A`).
+    components : sequence of int
+        Body-velocity components to draw: 0 = x, 1 = y, 2 = θ.
+    n_markers : int
+        Triangles per curve.
+
+    Returns
+    -------
+    list of Axes
+    """
+    alpha, a_plus, a_minus = _check_motility(alpha, a_plus, a_minus)
+    components = [_check_component(c) for c in components]
+    axes = list(axes)
+    if len(axes) != len(components):
+        raise ValueError(f"need one axis per component: {len(axes)} axes, {len(components)}")
+    every = max(1, alpha.size // max(1, n_markers))
+    for ax, c in zip(axes, components, strict=True):
+        name = COMPONENT_LABELS[c]
+        ax.axhline(0.0, color="0.6", lw=0.8)
+        if a_minus is None:
+            ax.plot(alpha, a_plus[:, c], color="tab:purple", label=rf"$A_{{{name}}}$")
+        else:
+            ax.plot(
+                alpha, a_plus[:, c], markevery=every, ms=5, label=rf"$A^+_{{{name}}}$", **PLUS_STYLE
+            )
+            ax.plot(
+                alpha,
+                a_minus[:, c],
+                markevery=(every // 2, every),
+                ms=5,
+                label=rf"$A^-_{{{name}}}$",
+                **MINUS_STYLE,
+            )
+        ax.set_xlabel(r"joint angle $\alpha$ (rad)")
+        ax.set_ylabel(rf"$A_{{{name}}}$")
+        ax.legend(loc="best", fontsize=8)
+        ax.grid(alpha=0.3)
+    return axes
+
+
+def plot_slope_field(ax, alpha, a_plus, a_minus=None, component=1, half_width=None):
+    r"""Motility as a field of slopes (the paper's Figs. 2(c) and 3(c)).
+
+    At each sample :math:`\alpha_i` two arrows leave the zero axis: the red one to the right
+    with slope :math:`A^+(\alpha_i)` (what :math:`g` does while :math:`\alpha` increases), the
+    black one to the left along :math:`A^-(\alpha_i)` (while it decreases), each over the same
+    :math:`|\Delta\alpha|` = ``half_width``. A reversible system gives straight double-sided
+    arrows, scales bend them into V's: a V rises on both sides, so traversing it either way
+    moves :math:`g` the same way.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    alpha : array_like, shape=[n]
+        Sample joint angles (a dozen or so).
+    a_plus, a_minus : array_like, shape=[n, 3]
+        As in :func:`plot_motility` (``a_minus`` omitted: reversible).
+    component : int
+        0 = x, 1 = y, 2 = θ.
+    half_width : float, optional
+        :math:`|\Delta\alpha|` of each arrow; 0.4 × the sample spacing by default.
+
+    Returns
+    -------
+    Axes
+    """
+    alpha, a_plus, a_minus = _check_motility(alpha, a_plus, a_minus)
+    c = _check_component(component)
+    if half_width is None:
+        half_width = 0.4 * (np.ptp(alpha) / max(alpha.size - 1, 1))
+    slope_minus = (a_plus if a_minus is None else a_minus)[:, c]
+    right = a_plus[:, c] * half_width
+    left = -slope_minus * half_width
+    zero = np.zeros_like(alpha)
+    style = {"angles": "xy", "scale_units": "xy", "scale": 1.0, "width": 0.006}
+    ax.axhline(0.0, color="0.6", lw=0.8)
+    ax.quiver(
+        alpha,
+        zero,
+        np.full_like(alpha, half_width),
+        right,
+        color=PLUS_STYLE["color"],
+        label=r"$\dot\alpha>0$: slope $A^+$",
+        **style,
+    )
+    ax.quiver(
+        alpha,
+        zero,
+        np.full_like(alpha, -half_width),
+        left,
+        color=MINUS_STYLE["color"],
+        label=r"$\dot\alpha<0$: slope $A^-$",
+        **style,
+    )
+    reach = np.max(np.abs(np.concatenate([right, left]))) or 1.0
+    ax.set_ylim(-1.25 * reach, 1.25 * reach)
+    ax.set_xlim(alpha[0] - 2 * half_width, alpha[-1] + 2 * half_width)
+    name = COMPONENT_LABELS[c]
+    ax.set_xlabel(r"joint angle $\alpha$ (rad)")
+    ax.set_ylabel(rf"$\Delta g_{{{name}}}$ for $|\Delta\alpha|$ = {half_width:.2g}")
+    ax.legend(loc="best", fontsize=8)
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def _centre_of_mass(system, alpha):
+    """Length-weighted centre of the links in the body frame, ``shape=[..., 2]``."""
+    centres = system.link_poses(alpha)[..., :2]
+    w = system.link_lengths / system.total_length
+    return np.tensordot(centres, w, axes=([-2], [0]))
+
+
+def _draw_swimmer(ax, system, alpha, alpha_dot, blur=0.15, n_blur=3):
+    """A swimmer sketch in its body frame: links coloured by drag, blur, arrow of motion."""
+    alpha = np.array([alpha])
+    direction = np.array([np.sign(alpha_dot)])
+    xi = system.body_velocity(alpha, direction)
+    pattern = system.drag_pattern(alpha, direction)
+    steps = np.arange(n_blur, 0, -1)[:, None]
+    past_alpha = alpha - steps * blur * direction
+    past_g = se2.exp(-steps * blur * xi)
+    for k, seg in enumerate(world_link_segments(system, past_alpha, past_g)):
+        for link in seg:
+            ax.plot(
+                link[:, 0],
+                link[:, 1],
+                color="0.5",
+                lw=2.0,
+                alpha=0.2 + 0.15 * k,
+                solid_capstyle="round",
+            )
+    for link, rough in zip(world_link_segments(system, alpha), pattern, strict=True):
+        ax.plot(
+            link[:, 0], link[:, 1], color=_LINK_COLOURS[bool(rough)], lw=3.0, solid_capstyle="round"
+        )
+    head = world_link_segments(system, alpha)[-1, 1]
+    ax.plot(*head, "o", color="k", ms=4)
+    com = _centre_of_mass(system, alpha)
+    v_com = xi[:2] + xi[2] * np.array([-com[1], com[0]])
+    speed = np.hypot(*v_com)
+    if speed > 0:
+        d = 0.35 * system.total_length * v_com / speed
+        ax.annotate(
+            "",
+            xy=com + d,
+            xytext=com,
+            arrowprops={"arrowstyle": "-|>", "color": "darkgreen", "lw": 1.8},
+        )
+    ax.plot(*com, "o", color="darkgreen", ms=3)
+    lim = 0.6 * system.total_length
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    ax.set_aspect("equal")
+    ax.axis("off")
+    return pattern
+
+
+def plot_quadrant_map(
+    ax, system, alpha_max=1.5, alpha_dot_max=1.0, resolution=80, sketch_alpha=0.9
+):
+    r"""Drag patterns over the :math:`(\dot\alpha, \alpha)` plane with the motion in each quadrant.
+
+    The background is coloured by the exact drag pattern (S = link slides forward, smooth;
+    R = backward, rough; tail link first). In each quadrant a sketch shows the swimmer at
+    :math:`\alpha = \pm` ``sketch_alpha`` in its body frame (head end dotted), its recent past
+    shapes faded, links coloured by drag (blue smooth, brown rough) and a green arrow from the
+    centre of mass in the direction it moves (the paper's Figs. 2(a) and 3(a)). For a reversible
+    system the letters only say which way each link slides.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    system : systems.LinkChain
+        A one-joint chain.
+    alpha_max, alpha_dot_max : float
+        Half-widths of the plotted ranges.
+    resolution : int
+        Grid points per axis (even, so the grid avoids the axes where patterns degenerate).
+    sketch_alpha : float
+        :math:`|\alpha|` of the sketched shapes, below ``alpha_max``.
+
+    Returns
+    -------
+    dict
+        Pattern label (e.g. ``"SR"``) of each quadrant, keyed by ``(sign α̇, sign α)``.
+    """
+    if system.shape_dim != 1:
+        raise ValueError(
+            f"system must have one joint for plot_quadrant_map, got m={system.shape_dim}"
+        )
+    if not 0 < sketch_alpha < alpha_max:
+        raise ValueError(f"sketch_alpha must be in (0, alpha_max={alpha_max}), got {sketch_alpha}")
+    n = 2 * max(4, int(resolution) // 2)
+    adot = np.linspace(-alpha_dot_max, alpha_dot_max, n)
+    alpha = np.linspace(-alpha_max, alpha_max, n)
+    A, AD = np.meshgrid(alpha, adot, indexing="ij")
+    labels = pattern_label(system.drag_pattern(A[..., None], AD[..., None]))
+    names = sorted(set(labels.ravel()))
+    codes = np.searchsorted(names, labels)
+    cmap = ListedColormap([PATTERN_COLOURS.get(s, "white") for s in names])
+    ax.imshow(
+        codes,
+        origin="lower",
+        aspect="auto",
+        cmap=cmap,
+        vmin=-0.5,
+        vmax=len(names) - 0.5,
+        interpolation="nearest",
+        extent=(-alpha_dot_max, alpha_dot_max, -alpha_max, alpha_max),
+    )
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.axvline(0.0, color="k", lw=0.8)
+    quadrants = {}
+    w, h = 0.9 * alpha_dot_max, 0.9 * alpha_max
+    for sd in (-1, 1):
+        for sa in (-1, 1):
+            x0 = 0.05 * alpha_dot_max if sd > 0 else -0.95 * alpha_dot_max
+            y0 = 0.05 * alpha_max if sa > 0 else -0.95 * alpha_max
+            inset = ax.inset_axes((x0, y0, w, h), transform=ax.transData)
+            pattern = _draw_swimmer(inset, system, sa * sketch_alpha, sd)
+            label = str(pattern_label(pattern))
+            quadrants[(sd, sa)] = label
+            style = PLUS_STYLE if sd > 0 else MINUS_STYLE
+            tri = r"$\triangleright$ $A^+$" if sd > 0 else r"$\triangleleft$ $A^-$"
+            ax.text(
+                x0 + 0.03 * alpha_dot_max,
+                y0 + 0.04 * alpha_max,
+                f"{label}  {tri}",
+                color=style["color"],
+                fontsize=9,
+                weight="bold",
+            )
+    handles = [Patch(color=PATTERN_COLOURS.get(s, "white"), label=s) for s in names]
+    ax.legend(
+        handles=handles,
+        title="links sliding forward (S) / backward (R), tail first",
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.12),
+        ncol=len(names),
+        fontsize=8,
+    )
+    ax.set_xlabel(r"shape velocity $\dot\alpha$")
+    ax.set_ylabel(r"joint angle $\alpha$ (rad)")
+    return quadrants
+
+
+def plot_gait_area(ax, alpha, a_diff, alpha_min, alpha_max, component=0, area=None):
+    r"""The paper's Fig. 4(a, b): :math:`A^\pm_c(\alpha)` with the area a gait sweeps.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    alpha : array_like, shape=[n]
+    a_diff : array_like, shape=[n, 3]
+        :math:`A^\pm = A^+ - A^-`.
+    alpha_min, alpha_max : float
+        The range the gait sweeps (once each way).
+    component : int
+        0 = x, 1 = y, 2 = θ.
+    area : float, optional
+        The integral to print (computed by the caller, e.g. the prediction).
+
+    Returns
+    -------
+    Axes
+    """
+    alpha, a_diff, _ = _check_motility(alpha, a_diff, None)
+    c = _check_component(component)
+    if not alpha_min < alpha_max:
+        raise ValueError(f"need alpha_min < alpha_max, got {alpha_min}, {alpha_max}")
+    name = COMPONENT_LABELS[c]
+    y = a_diff[:, c]
+    inside = (alpha >= alpha_min) & (alpha <= alpha_max)
+    ax.axhline(0.0, color="0.6", lw=0.8)
+    ax.plot(
+        alpha, y, color="tab:purple", label=rf"$A^\pm_{{{name}}} = A^+_{{{name}}} - A^-_{{{name}}}$"
+    )
+    ax.fill_between(
+        alpha,
+        y,
+        where=inside,
+        color="tab:purple",
+        alpha=0.3,
+        label=r"$\int_{\alpha_a}^{\alpha_b} A^\pm\,d\alpha$"
+        + ("" if area is None else f" = {area:+.4g}"),
+    )
+    for v, s in ((alpha_min, "a"), (alpha_max, "b")):
+        ax.axvline(v, color="k", ls="--", lw=0.8)
+        ax.text(v, 0.97, rf" $\alpha_{s}$", ha="left", va="top", transform=ax.get_xaxis_transform())
+    ax.set_xlabel(r"joint angle $\alpha$ (rad)")
+    ax.set_ylabel(rf"$A^\pm_{{{name}}}$")
+    ax.legend(loc="best", fontsize=8)
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def plot_endpoint(ax, g_path, prediction, n_arc=60):
+    r"""Exact path and endpoint against the paper's prediction (its Fig. 4(c)).
+
+    The prediction :math:`\exp(\Delta g')` is drawn with its dashed arc
+    :math:`s \mapsto \exp(s\,\Delta g')`, :math:`s \in [0, 1]`: the path followed if the
+    displacement :math:`\Delta g'` accumulated evenly in the rotating body frame.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    g_path : array_like, shape=[n, 3]
+        World poses of the body frame over the run, starting at the identity.
+    prediction : analysis.prediction.Prediction
+        Exact and predicted displacement of the same gait.
+    n_arc : int
+        Points on the arc.
+
+    Returns
+    -------
+    Axes
+    """
+    g_path = as_float_array(g_path, "g_path", trailing=3)
+    arc = prediction.arc(n_arc)
+    exact, predicted = prediction.exact, prediction.predicted
+    ax.plot(g_path[:, 0], g_path[:, 1], color="tab:blue", lw=1.2, label="exact path of body frame")
+    ax.plot(arc[:, 0], arc[:, 1], "k--", lw=1.2, label=r"arc $\exp(s\,\Delta g')$")
+    miss = max(float(np.hypot(*(exact[:2] - predicted[:2]))), 1e-12)
+    zoom = ax.inset_axes((0.06, 0.06, 0.36, 0.36))
+    for target in (ax, zoom):
+        target.plot(g_path[:, 0], g_path[:, 1], color="tab:blue", lw=1.2)
+        target.plot(arc[:, 0], arc[:, 1], "k--", lw=1.2)
+    for pose, colour, label in ((exact, "tab:blue", "exact"), (predicted, "k", "predicted")):
+        ax.plot(
+            *pose[:2],
+            "o",
+            color=colour,
+            ms=5,
+            label=f"{label} (x, y, θ) = ({pose[0]:+.4f}, {pose[1]:+.4f}, {pose[2]:+.4f})",
+        )
+        zoom.plot(*pose[:2], "o", color=colour, ms=5)
+    centre = 0.5 * (exact[:2] + predicted[:2])
+    zoom.set_xlim(centre[0] - 2 * miss, centre[0] + 2 * miss)
+    zoom.set_ylim(centre[1] - 2 * miss, centre[1] + 2 * miss)
+    zoom.set_aspect("equal")
+    zoom.set_title(f"endpoints, miss {miss:.2e}", fontsize=7)
+    zoom.tick_params(labelsize=6)
+    ax.plot(0, 0, "s", color="0.3", ms=5, label="start")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x (body lengths)")
+    ax.set_ylabel("y (body lengths)")
+    ax.legend(loc="best", fontsize=7)
+    ax.grid(alpha=0.3)
+    return ax

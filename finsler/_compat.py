@@ -1,0 +1,25 @@
+"""Old import paths that keep working, with a :class:`DeprecationWarning` (see CHANGELOG.md)."""
+
+from __future__ import annotations
+
+import importlib
+import sys
+import warnings
+
+
+def moved_module(old: str, new: str) -> None:
+    """Make module ``old`` an alias of ``new``: call it from the old module's body.
+
+    The import system returns whatever ``sys.modules[old]`` holds once the old module has
+    run, so ``import old`` and ``from old import name`` both give the new module.
+    """
+    warnings.warn(f"{old} has moved to {new}; import it from there", DeprecationWarning, 3)
+    sys.modules[old] = importlib.import_module(new)
+
+
+def moved_name(old: str, name: str, new: str):
+    """Return ``new.name`` for a module-level ``__getattr__`` of ``old``, with a warning."""
+    warnings.warn(
+        f"{old}.{name} has moved to {new}.{name}; import it from there", DeprecationWarning, 3
+    )
+    return getattr(importlib.import_module(new), name)
