@@ -1,4 +1,4 @@
-r"""Energy, Finsler length, cost of transport and efficiency of a gait (MATH.md §4-5).
+r"""Energy, Finsler length, cost of transport and efficiency of a gait (docs/math.md §4-5).
 
 Over one period, with the dissipated power :math:`P(\alpha, \dot\alpha)` and the Finsler metric
 :math:`F = \sqrt P`,

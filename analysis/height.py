@@ -4,7 +4,7 @@ For a reversible system the connection is linear in the shape velocity,
 :math:`\xi = A(\alpha)\dot\alpha`, and sysplotter's *height functions* are the components of
 its constraint curvature. For direction-dependent drag the connection
 :math:`A(\alpha, \tau)` is only positively 1-homogeneous in the tangent :math:`\tau`
-(piecewise linear on the cones of its fan, MATH.md §3), so Stokes' theorem cannot be applied
+(piecewise linear on the cones of its fan, docs/math.md §3), so Stokes' theorem cannot be applied
 to it directly. This module splits it exactly into a 1-form and a remainder:
 
 .. math::
@@ -20,7 +20,7 @@ to it directly. This module splits it exactly into a 1-form and a remainder:
 :math:`N = A - L\tau = E + (O - L\tau)` is the even part plus the odd part's higher (3rd, 5th,
 …) harmonics. For any simple closed loop :math:`\partial\Omega` traversed counter-clockwise,
 with unit tangent :math:`\tau` and arclength :math:`s` in the :math:`(\alpha_1, \alpha_2)`
-plane, the first-order net displacement (MATH.md §5) is then exactly
+plane, the first-order net displacement (docs/math.md §5) is then exactly
 
 .. math::
 

@@ -16,7 +16,7 @@ accurate at the pattern switches of a scaled one). Two models:
 
 ``"first_order"``
     :math:`\Delta x = \oint A_x(\alpha, \dot\alpha)\,dt`, the first-order prediction
-    (MATH.md §5) that the convex relaxation optimises;
+    (docs/math.md §5) that the convex relaxation optimises;
 ``"exact"``
     :math:`\Delta x` of the product of exponentials
     :math:`\prod_j \exp(\xi(t_j)\,\Delta t)` at the sample midpoints, the exact dynamics

@@ -7,7 +7,7 @@ For a 1-D shape space the connection is two slopes per shape (the paper's Sec. 3
 
 and :math:`A^\pm = A^+ - A^-` is the paper's difference of motilities. For a 2-D shape space
 the connection at a shape is a fan of cones (:func:`connection_fan`). The odd and even parts
-(MATH.md §3) are defined for any shape dimension.
+(docs/math.md §3) are defined for any shape dimension.
 """
 
 from __future__ import annotations

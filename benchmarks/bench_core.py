@@ -1,7 +1,7 @@
 """Core speed: exact body velocity vs its floor and a per-state loop; cost vs number of links.
 
-Run: ``.venv/bin/python benchmarks/bench_core.py`` (about a minute). Every figure of
-issue 2 §5 is measured in this one run and printed side by side:
+Run: ``.venv/bin/python benchmarks/bench_core.py`` (about a minute). Every speed goal of the
+core is measured in this one run and printed side by side:
 
 1. ``scaled_two_link().body_velocity`` on 10^6 random states (best of 5);
 2. the same system called once per state in a Python loop on a subsample, scaled up;

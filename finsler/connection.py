@@ -1,4 +1,4 @@
-r"""The piecewise connection form of a dissipative locomotor (MATH.md §3).
+r"""The piecewise connection form of a dissipative locomotor (docs/math.md §3).
 
 On each cone :math:`K_s(\alpha)` of shape velocities with one sign pattern ``s`` of the
 asymmetric channels, the body velocity is linear: :math:`\xi = A_s(\alpha)\dot\alpha`. The

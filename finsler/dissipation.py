@@ -13,7 +13,7 @@ and dissipates :math:`\tfrac12 c_k r_k^2` with :math:`c_k = c_k^+` when :math:`r
 is strictly convex and :math:`C^1` in the body velocity :math:`\xi` (both halves of a channel
 have value and slope 0 at :math:`r=0`), so low-Reynolds force balance
 :math:`\partial D/\partial\xi = 0` has exactly one solution, the minimiser of ``D``
-(MATH.md §2). :class:`ChannelState` finds it exactly, by either of two methods. Both split
+(docs/math.md §2). :class:`ChannelState` finds it exactly, by either of two methods. Both split
 ``D`` into a *base* quadratic, every channel at its smaller coefficient
 :math:`\underline c_k = \min(c_k^+, c_k^-)`, plus the *excess*
 :math:`\tfrac12\delta_j r_j^2`, :math:`\delta_j = |c_j^+ - c_j^-|`, of each asymmetric channel

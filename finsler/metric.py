@@ -3,7 +3,7 @@ r"""Finsler metrics on shape space.
 One primitive is abstract, the norm :math:`F(\alpha, v)`: positively 1-homogeneous and
 convex in ``v``, not necessarily even. Everything else (squared norm, reversibility,
 asymmetry, fundamental tensor) is derived from it. :class:`PowerMetric` is the metric that
-dissipation induces, :math:`F = \sqrt{P}` (MATH.md §4); :class:`RiemannianMetric` is the
+dissipation induces, :math:`F = \sqrt{P}` (docs/math.md §4); :class:`RiemannianMetric` is the
 reversible special case :math:`F^2 = v^\top G(\alpha) v`.
 """
 

@@ -1,6 +1,6 @@
 r"""Planar chains of rigid links with resistive, possibly direction-dependent, drag.
 
-Conventions (sysplotter's, MATH.md §7): links are numbered tail (0) to head (N−1); each
+Conventions (sysplotter's, docs/math.md §7): links are numbered tail (0) to head (N−1); each
 link's x-axis points toward the head; joint ``k`` has angle
 :math:`\alpha_k = \theta_{k+1} - \theta_k`. Body frames:
 
@@ -216,7 +216,7 @@ class LinkChain(AbstractDissipativeLocomotor):
         return out
 
     def _body_map(self, c, s, qx, qy):
-        """Channel rates per unit body velocity, ``[3N, 3, n]`` (MATH.md §1: ``Ad`` of each link)."""
+        """Channel rates per unit body velocity, ``[3N, 3, n]`` (docs/math.md §1: ``Ad`` of each link)."""
         n = self.n_links
         t = np.empty((3, n, 3) + c.shape[1:])
         t[0, :, 0], t[0, :, 1], t[0, :, 2] = c, s, qx * s - qy * c

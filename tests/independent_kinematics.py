@@ -1,6 +1,6 @@
 """Link kinematics and drag forces built from scratch, independently of the core's solver.
 
-Forward kinematics chains the links joint by joint (tail first, MATH.md §7) and places the
+Forward kinematics chains the links joint by joint (tail first, docs/math.md §7) and places the
 body frame by its definition; velocities are central finite differences of world poses
 along a short motion; drag forces follow the seed paper's eq. (1) per link, in the world
 frame. Nothing here uses ChannelDissipation or the locomotor's channel maps.

@@ -55,7 +55,7 @@ def test_odd_and_even_parts_of_the_seed_swimmer():
     "alpha", [[0.4, -0.7], [0.5, 0.5], [1.0, 0.2], [-1.3, 0.8], [2.0, -2.0], [0.1, 0.05]]
 )
 def test_three_link_fan_has_six_sectors_at_generic_shapes(alpha):
-    """MATH.md §3 claims six sectors for three equal links at a generic shape: checked.
+    """docs/math.md §3 claims six sectors for three equal links at a generic shape: checked.
 
     Each sector boundary is where one link's longitudinal rate changes sign, so adjacent
     sectors differ in exactly one link; each sector's map reproduces the body velocity at
@@ -85,7 +85,7 @@ def test_three_link_fan_has_six_sectors_at_generic_shapes(alpha):
 
 
 def test_three_link_fan_shows_patterns_a_two_link_never_does():
-    """MATH.md §3: sectors with patterns that a two-link swimmer never shows (all links alike)."""
+    """docs/math.md §3: sectors with patterns that a two-link swimmer never shows (all links alike)."""
     patterns = {tuple(s.pattern) for s in THREE.connection.fan([0.4, -0.7]).sectors}
     assert (False, False, False) in patterns
 

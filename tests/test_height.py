@@ -58,7 +58,7 @@ def test_fan_sector_maps_reproduce_the_exact_connection(alpha, phi):
 
 
 def test_six_sectors_at_a_generic_shape_and_patterns_two_links_never_show():
-    """MATH.md §3: six sectors for three equal links at a generic shape.
+    """docs/math.md §3: six sectors for three equal links at a generic shape.
 
     The two-link swimmer only ever shows mixed patterns (one link forward, one backward: SR,
     RS), checked here over its shape space; the three-link fan at (0.5, -0.7) has all links

@@ -76,7 +76,7 @@ def test_scaled_metrics_are_asymmetric_except_the_symmetric_two_link():
 
     Not for the seed's equal two-link swimmer: measured asymmetry is exactly 1 there, although
     its connection is not odd (P(alpha, +1) = P(alpha, -1): flipping alpha_dot swaps SR and RS,
-    which the head-tail symmetry of two equal links maps into each other). MATH.md §4 warns of this.
+    which the head-tail symmetry of two equal links maps into each other). docs/math.md §4 warns of this.
     """
     assert np.all(THREE.metric.asymmetry([[0.4, -0.7], [0.5, 0.5], [1.0, 0.2]]) > 1.02)
     unequal = LinkChain([0.3, 0.7], ScaledDrag(1.0, 4.0, 2.0))

@@ -48,7 +48,7 @@ def test_mirror_symmetry_of_two_link():
 
 
 def test_fan_of_three_link():
-    # MATH.md §3: six sectors at a generic shape. Each sector's linear map must reproduce the
+    # docs/math.md §3: six sectors at a generic shape. Each sector's linear map must reproduce the
     # exact minimiser (an independent solve) for a direction inside the sector.
     system = scaled_three_link()
     alpha = np.array([0.4, -0.3])

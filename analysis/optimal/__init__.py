@@ -1,4 +1,4 @@
-"""Optimal gaits by convex relaxation, with certified gaps (issue 4; MATH.md §5–6).
+"""Optimal gaits by convex relaxation, with certified gaps (docs/math.md §5–6).
 
 :func:`optimize_gait` is the entry point; the modules are the pieces: what the problem is
 (:mod:`.problem`), the exact 1-D optimum (:mod:`.interval`), the 2-D grid relaxation

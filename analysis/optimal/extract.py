@@ -1,4 +1,4 @@
-r"""From the relaxed indicator ``u`` to closed gaits (MATH.md §6: thresholding).
+r"""From the relaxed indicator ``u`` to closed gaits (docs/math.md §6: thresholding).
 
 The level sets :math:`\{u \ge \theta\}` of the relaxed solution are candidate regions; their
 boundaries, traversed in the relaxation's orientation, are candidate gaits. Each is resampled

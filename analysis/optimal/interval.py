@@ -1,4 +1,4 @@
-r"""The exact 1-D optimum: a maximum-sum interval problem (MATH.md §6).
+r"""The exact 1-D optimum: a maximum-sum interval problem (docs/math.md §6).
 
 A 1-D gait sweeps :math:`[a, b]` once each way; its first-order displacement and Finsler
 length are :math:`\int_a^b d` and :math:`\int_a^b f` (:func:`~analysis.optimal.problem.interval_integrands`).

@@ -1,4 +1,4 @@
-r"""``optimize_gait``: globally optimal gaits with a certified gap (issue 4, MATH.md §5–6).
+r"""``optimize_gait``: globally optimal gaits with a certified gap (docs/math.md §5–6).
 
 * ``m = 1``: the exact optimum over swept intervals (:mod:`.interval`).
 * ``m = 2``: the grid relaxation (:mod:`.relaxation`) for both orientations, thresholded

@@ -1,6 +1,6 @@
 r"""What the optimal-gait problem is: objectives, integrands and the shape-space grid.
 
-A gait is a closed path in shape space. To first order (MATH.md §5) its net x-displacement
+A gait is a closed path in shape space. To first order (docs/math.md §5) its net x-displacement
 and its Finsler length are line integrals of positively 1-homogeneous integrands,
 
 .. math:: X_1[\gamma] = \oint A_x(\alpha, \dot\alpha)\,dt,\qquad

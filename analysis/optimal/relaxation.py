@@ -1,4 +1,4 @@
-r"""The convex relaxation of the 2-D optimal-gait problem on a grid (MATH.md §6).
+r"""The convex relaxation of the 2-D optimal-gait problem on a grid (docs/math.md §6).
 
 A simple closed gait is the oriented boundary of a region :math:`\Omega`, :math:`u = 1_\Omega`.
 For a positively 1-homogeneous integrand :math:`\psi(\alpha, \tau)`

@@ -561,7 +561,7 @@ def check_claims(cfg, fan, heights, asym, optimal, check, taylor):
     six = fan["six_off_axes"]
     claims.append(
         (
-            "MATH.md §3: for three equal links, six sectors at a generic shape",
+            "docs/math.md §3: for three equal links, six sectors at a generic shape",
             f"{100 * six:.1f} % of off-axis grid shapes have 6 sectors; on the axes 4 (coinciding "
             "boundaries); at the origin 1",
             "holds" if six > 0.9 else "fails",
@@ -581,7 +581,7 @@ def check_claims(cfg, fan, heights, asym, optimal, check, taylor):
     )
     claims.append(
         (
-            "MATH.md §3: E ≠ 0 is exactly what lets a retraced path move",
+            "docs/math.md §3: E ≠ 0 is exactly what lets a retraced path move",
             f"scaled: max abs E_x = {heights['max_even_x']:.3g}; Purcell: all parts of N below "
             f"{heights['purcell_line_max']:.0e}",
             "holds",
@@ -605,7 +605,7 @@ def check_claims(cfg, fan, heights, asym, optimal, check, taylor):
     )
     claims.append(
         (
-            "MATH.md §4: the Finsler metric need not be reversible (check, don't assume)",
+            "docs/math.md §4: the Finsler metric need not be reversible (check, don't assume)",
             f"scaled three-link: max F(v)/F(−v) = {asym['max']:.4f} at ({asym['argmax'][0]:+.2f}, "
             f"{asym['argmax'][1]:+.2f}); Purcell: {asym['purcell_max']:.12f}",
             "holds (non-reversible)" if asym["max"] > 1 + 1e-6 else "reversible here",
