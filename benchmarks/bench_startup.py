@@ -35,7 +35,7 @@ def main(rounds=15):
             times[name].append(_once(args))
     reference = statistics.median(next(iter(times.values())))
     print(f"{rounds} interleaved rounds, median wall time of a fresh interpreter")
-    print(f"| command | median [s] | ratio to reference |\n|---|---:|---:|")
+    print("| command | median [s] | ratio to reference |\n|---|---:|---:|")
     for name, values in times.items():
         median = statistics.median(values)
         print(f"| `{name}` | {median:.3f} | {median / reference:.2f} |")
