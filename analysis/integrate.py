@@ -79,7 +79,7 @@ class _Switching:
         m = system.shape_dim
         self.dissipative = isinstance(system, AbstractDissipativeLocomotor)
         if self.dissipative:
-            self.asym = system.dissipation(np.zeros((1, m))).asymmetric
+            self.asym = system.direction_dependent
         else:
             self.asym = np.zeros(0, dtype=int)
         self.with_rate = m == 1
@@ -107,10 +107,9 @@ class _Switching:
         alpha, alpha_dot = self.gait.state(t)
         rates = np.zeros((t.size, 0))
         if self.asym.size:
-            diss = self.system.dissipation(alpha)
-            a = diss.cone_map(diss.backward_mask(pattern[:, : self.asym.size]))  # [3, m, N]
-            xi = np.einsum("imn,nm->in", a, alpha_dot)
-            rates = diss.rates(xi, alpha_dot.T).T
+            a = self.system.connection.cone_map(alpha, pattern[:, : self.asym.size])
+            xi = np.einsum("nim,nm->in", a, alpha_dot)
+            rates = self.system.dissipation(alpha).rates(xi, alpha_dot.T).T
         return self.from_solution(rates, alpha_dot)
 
 
@@ -570,7 +569,7 @@ def trajectory(system, gait, n_samples=401, rtol=1e-10, *, atol=_ATOL) -> Trajec
     if isinstance(system, AbstractDissipativeLocomotor):
         state = system.solve(alpha, alpha_dot)
         xi, power = state.body_velocity, state.power
-        pattern = state.rates[:, _Switching(system, gait).asym] < 0
+        pattern = state.rates[:, system.direction_dependent] < 0
     else:
         xi, power = system.body_velocity(alpha, alpha_dot), system.power(alpha, alpha_dot)
         pattern = np.zeros((n_samples, 0), dtype=bool)

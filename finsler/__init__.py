@@ -5,7 +5,15 @@ Nothing here knows about links; concrete bodies live in :mod:`systems`.
 
 from . import se2
 from .connection import ConeFan, FanGrid, PiecewiseConnection, Sector
-from .dissipation import SOLVERS, ChannelDissipation, ChannelState, DissipationMinimum
+from .dissipation import (
+    SOLVERS,
+    AbstractDissipation,
+    AbstractDissipationState,
+    ChannelDissipation,
+    ChannelState,
+    DissipationMinimum,
+    UndeterminedBodyVelocity,
+)
 from .locomotor import (
     AbstractDissipativeLocomotor,
     AbstractLocomotor,
@@ -13,9 +21,12 @@ from .locomotor import (
     check_locomotor,
 )
 from .metric import AbstractFinslerMetric, PowerMetric, RiemannianMetric
+from .pattern import DragPattern
 
 __all__ = [
     "SOLVERS",
+    "AbstractDissipation",
+    "AbstractDissipationState",
     "AbstractDissipativeLocomotor",
     "AbstractFinslerMetric",
     "AbstractLocomotor",
@@ -23,12 +34,14 @@ __all__ = [
     "ChannelState",
     "ConeFan",
     "DissipationMinimum",
+    "DragPattern",
     "FanGrid",
     "PiecewiseConnection",
     "PowerMetric",
     "RiemannianMetric",
     "Sector",
     "SolvedState",
+    "UndeterminedBodyVelocity",
     "check_locomotor",
     "se2",
 ]

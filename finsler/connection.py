@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .contract import DissipativeLocomotor
+from .pattern import DragPattern, as_pattern_array
 from .validation import as_float_array, as_int
 
 # Bisection steps on each boundary bracket of width 2π/resolution: both end far below
@@ -117,12 +119,10 @@ class PiecewiseConnection:
     system : AbstractDissipativeLocomotor
     """
 
-    system: object
+    system: DissipativeLocomotor
 
     def __post_init__(self):
-        from .locomotor import AbstractDissipativeLocomotor  # here: locomotor imports this module
-
-        if not isinstance(self.system, AbstractDissipativeLocomotor):
+        if not isinstance(self.system, DissipativeLocomotor):
             raise TypeError(
                 "system must be an AbstractDissipativeLocomotor (the connection's cones come "
                 f"from its dissipation channels), got {type(self.system).__name__}"
@@ -132,40 +132,35 @@ class PiecewiseConnection:
         r"""Body velocity :math:`A(\alpha, \dot\alpha)`, ``shape=[..., 3]``."""
         return self.system.body_velocity(alpha, alpha_dot)
 
-    def _asymmetric(self):
-        diss = self.system.dissipation(np.zeros((1, self.system.shape_dim)))
-        return diss.asymmetric
-
     def pattern(self, alpha, alpha_dot):
-        """Sign pattern of the asymmetric channels, bool ``shape=[..., n_asym]`` (True: backward)."""
-        rates = self.system.solve(alpha, alpha_dot).rates
-        return rates[..., self._asymmetric()] < 0
+        """Drag pattern of the direction-dependent channels, bool ``shape=[..., n_asym]``.
+
+        True where a channel runs backward: the :class:`~finsler.pattern.DragPattern` layout
+        (``DragPattern(result)`` gives codes and labels); as ``system.pattern``.
+        """
+        return self.system.pattern(alpha, alpha_dot)
 
     def cone_map(self, alpha, pattern):
-        r"""Linear map :math:`A_s(\alpha)` of a pattern, ``shape=[..., 3, m]``.
+        r"""Linear map :math:`A_s(\alpha)` of a drag pattern, ``shape=[..., 3, m]``.
+
+        The one cone-map API: on the cone of ``pattern`` the body velocity is
+        :math:`\xi = A_s(\alpha)\dot\alpha`.
 
         Parameters
         ----------
         alpha : array_like, shape=[..., m]
-        pattern : array_like of bool, shape=[..., n_asym]
+        pattern : DragPattern or array_like of bool, shape=[..., n_asym]
+            True where a direction-dependent channel runs backward; batch shapes broadcast.
         """
         m = self.system.shape_dim
         alpha = as_float_array(alpha, "alpha", trailing=m)
-        asym = self._asymmetric()
-        want = f"pattern must be a bool array of shape (..., {asym.size})"
-        try:
-            pattern = np.asarray(pattern)
-        except ValueError as exc:  # ragged nested sequences
-            raise TypeError(f"{want} ({exc})") from None
-        if pattern.dtype != bool:
-            raise TypeError(f"{want}, got dtype {pattern.dtype}")
-        if pattern.shape[-1:] != (asym.size,):
-            raise ValueError(f"{want}, got shape {pattern.shape}")
+        asym = self.system.direction_dependent
+        pattern = as_pattern_array(pattern, asym.size)
         batch = np.broadcast_shapes(alpha.shape[:-1], pattern.shape[:-1])
         alpha = np.broadcast_to(alpha, batch + (m,)).reshape(-1, m)
         diss = self.system.dissipation(alpha)
-        mask = diss.backward_mask(np.broadcast_to(pattern, batch + (asym.size,)))
-        a = diss.cone_map(mask)  # [3, m, N]
+        pattern = DragPattern(np.broadcast_to(pattern, batch + (asym.size,)))
+        a = diss._cone_map(pattern.channel_mask(asym, diss.n_channels))  # [3, m, N]
         return np.moveaxis(a, -1, 0).reshape(batch + (3, m))
 
     def odd(self, alpha, tau):

@@ -1,6 +1,15 @@
-r"""Direction-dependent dissipation as a sum of one-sided quadratic channels.
+r"""Dissipation: what a dissipative locomotor's body velocity minimises (docs/math.md §2).
 
-A locomotor's dissipative elements are described, at a shape :math:`\alpha`, by ``K`` scalar
+:class:`AbstractDissipation` is the interface: at a batch of shapes, a convex function
+:math:`D(\xi; \dot\alpha)` of the body velocity and the shape velocity, positively
+homogeneous of a degree ``d`` (:attr:`~AbstractDissipation.homogeneity`), whose minimiser in
+:math:`\xi` is the body velocity. By Euler's theorem the power dissipated at the minimiser is
+:math:`P = d\,D` and the Finsler norm is :math:`F = P^{1/d}`: ``d = 2`` for viscous
+(quadratic) drag, ``d = 1`` for rate-independent (dry) friction. ``docs/dissipation.md`` is the
+guide for authors of a new dissipation.
+
+:class:`ChannelDissipation` is the implementation for one-sided quadratic channels:
+a locomotor's dissipative elements are described, at a shape :math:`\alpha`, by ``K`` scalar
 *channels*. Channel ``k`` has the rate
 
 .. math:: r_k(\xi, \dot\alpha) = T_k \xi + W_k \dot\alpha,
@@ -38,14 +47,26 @@ contiguous per-component arrays.
 
 from __future__ import annotations
 
+import abc
+import warnings
 from dataclasses import dataclass
+from typing import final
 
 import numpy as np
 
 from ._linalg import SYM_INDEX, spd_solve, sym_inverse, sym_matvec, sym_solve
+from .pattern import DragPattern
 from .validation import as_float_array, check_choice
 
-__all__ = ["SOLVERS", "ChannelDissipation", "ChannelState", "DissipationMinimum"]
+__all__ = [
+    "SOLVERS",
+    "AbstractDissipation",
+    "AbstractDissipationState",
+    "ChannelDissipation",
+    "ChannelState",
+    "DissipationMinimum",
+    "UndeterminedBodyVelocity",
+]
 
 SOLVERS = ("auto", "enumerate", "newton")
 
@@ -60,6 +81,48 @@ _CONSISTENCY_TOL = 1e-11
 # Looser bound used only where the line search can no longer decrease D in floating point.
 _STALLED_TOL = 1e-8
 _NEWTON_MAX_ITER = 100
+# A base normal matrix whose Hadamard ratio det(M) / (M00 M11 M22) is below this is singular
+# to rounding: some body velocity dissipates (next to) nothing, so the minimiser is not unique.
+# The ratio is 1 for a diagonal matrix and invariant to the scale of each body direction.
+_SINGULAR_RATIO = 1e-12
+
+
+class UndeterminedBodyVelocity(ValueError):
+    """The dissipation does not determine the body velocity at some states.
+
+    Raised instead of returning NaN when the base normal matrix is singular (e.g. a body
+    without lateral channels at a straight shape can slide sideways for free).
+
+    Attributes
+    ----------
+    indices : ndarray of int
+        Flat indices of the undetermined states.
+    total : int
+        Number of states solved.
+    """
+
+    def __init__(self, indices, total: int):
+        self.indices, self.total = np.asarray(indices, dtype=int), int(total)
+        super().__init__(
+            f"the dissipation does not determine the body velocity at {self.indices.size} of "
+            f"{self.total} state(s) (first: flat index {self.indices[0]}): some body velocity "
+            "(v_x, v_y, omega) dissipates nothing, so the normal matrix "
+            "sum_k min(c+, c-) T_k^T T_k is singular; check that the channels' body_map "
+            "constrains every body direction (e.g. that lateral channels are present)"
+        )
+
+    def shifted(self, offset: int, total: int) -> UndeterminedBodyVelocity:
+        """The same error for a block that starts at flat index ``offset`` of ``total`` states."""
+        return UndeterminedBodyVelocity(self.indices + offset, total)
+
+
+def _undetermined(m_base):
+    """Mask ``[N]`` of the states whose packed base normal matrix is singular to rounding."""
+    a, b, c, d, e, f = m_base
+    with np.errstate(all="ignore"):
+        det = a * (d * f - e * e) + b * (c * e - b * f) + c * (b * e - c * d)
+        ratio = det / (a * d * f)
+    return ~(ratio > _SINGULAR_RATIO)
 
 
 def _check_coefficients(forward, backward, n_channels):
@@ -79,6 +142,11 @@ def _dot(a, b):
     return np.einsum("in,in->n", a, b)
 
 
+def _asymmetric(forward, backward):
+    """Indices of the channels whose forward and backward coefficients differ."""
+    return np.flatnonzero(forward != backward)
+
+
 def _coefficients(forward, backward, rates):
     """Coefficient each channel uses at ``rates`` (``shape=[K, ...]``)."""
     fw = forward.reshape((-1,) + (1,) * (rates.ndim - 1))
@@ -87,29 +155,136 @@ def _coefficients(forward, backward, rates):
 
 @dataclass(frozen=True)
 class DissipationMinimum:
-    """The exact minimiser of a :class:`ChannelState`, batch-last.
+    r"""The exact minimiser of a dissipation at a flat batch of states, batch-last.
 
     Attributes
     ----------
     body_velocity : ndarray, shape=[3, N]
     rates : ndarray, shape=[K, N]
-        Channel rates at the solution.
-    coefficients : ndarray, shape=[K, N]
-        The coefficient each channel uses at the solution.
+        Rates of the dissipative elements (channels) at the solution.
+    coefficients : ndarray, shape=[K, N], or None
+        For channel dissipations, the coefficient each channel uses at the solution.
+    power : ndarray, shape=[N]
+        Dissipated power :math:`P = d\,D(\xi^*)`. Optional when ``coefficients`` are given:
+        then :math:`P = \sum_k c_k r_k^2` (= 2D for quadratic channels).
     """
 
     body_velocity: np.ndarray
     rates: np.ndarray
-    coefficients: np.ndarray
+    coefficients: np.ndarray | None = None
+    power: np.ndarray | None = None
+
+    def __post_init__(self):
+        if self.power is None:
+            if self.coefficients is None:
+                raise ValueError("DissipationMinimum needs power or coefficients")
+            c, r = self.coefficients, self.rates
+            object.__setattr__(self, "power", np.einsum("kn,kn,kn->n", c, r, r))
+
+
+class AbstractDissipationState(abc.ABC):
+    r"""A dissipation at a flat batch of ``N`` states: a convex function of :math:`\xi` alone.
+
+    Built by :meth:`AbstractDissipation.at` (or directly, by a locomotor's
+    ``channel_state`` hook); the locomotor minimises it block by block.
+    """
+
+    @abc.abstractmethod
+    def body_velocity(self, solver: str = "auto"):
+        r"""Exact minimiser :math:`\xi^*`, ``shape=[3, N]``.
+
+        Contract: equal (to rounding) to ``self.minimize(solver).body_velocity``; may skip
+        computing rates and power. Raises :class:`UndeterminedBodyVelocity` where the
+        minimiser is not unique, ``ValueError`` for an unknown ``solver``.
+        """
+
+    @abc.abstractmethod
+    def minimize(self, solver: str = "auto") -> DissipationMinimum:
+        """Exact minimiser with its rates and power (see :class:`DissipationMinimum`).
+
+        Contract: ``body_velocity [3, N]``, ``rates [K, N]``, ``power [N]`` float64, the power
+        ``homogeneity · D(ξ*)``, finite and ``>= 0``; deterministic; positively homogeneous
+        (scaling the shape velocity by ``c > 0`` scales ``ξ*`` and the rates by ``c``).
+        """
+
+
+class AbstractDissipation(abc.ABC):
+    r"""What a dissipative locomotor's body velocity minimises, at a batch of shapes.
+
+    Inputs are batch-last: body velocities ``[3, ...]`` and shape velocities ``[m, ...]``
+    with the batch shape of the shapes it was built at.
+    """
 
     @property
-    def power(self):
-        r"""Dissipated power :math:`P = \sum_k c_k r_k^2 = 2D`, ``shape=[N]``."""
-        return np.einsum("kn,kn,kn->n", self.coefficients, self.rates, self.rates)
+    @abc.abstractmethod
+    def homogeneity(self) -> int:
+        r"""Degree ``d`` of positive homogeneity of :math:`D` in :math:`(\xi, \dot\alpha)`.
+
+        Contract: :math:`D(c\xi; c\dot\alpha) = c^d D(\xi; \dot\alpha)` for ``c > 0``, so that
+        the power is :math:`P = d\,D(\xi^*)` and the Finsler norm :math:`F = P^{1/d}`. A
+        constant: 2 for quadratic (viscous) channels, 1 for rate-independent friction.
+        """
+
+    @property
+    @abc.abstractmethod
+    def shape_dim(self) -> int:
+        """Shape-space dimension ``m``."""
+
+    @property
+    @abc.abstractmethod
+    def batch_shape(self) -> tuple:
+        """Batch shape of the shapes this dissipation was built at."""
+
+    @property
+    @abc.abstractmethod
+    def asymmetric(self) -> np.ndarray:
+        """Indices of the direction-dependent rates (their sign selects the drag pattern).
+
+        Contract: an int array, the same at every shape (it is read at one shape, e.g. by
+        :attr:`finsler.AbstractDissipativeLocomotor.direction_dependent`); empty for a
+        reversible dissipation.
+        """
+
+    @abc.abstractmethod
+    def value(self, body_velocity, shape_velocity):
+        r"""Dissipation :math:`D(\xi; \dot\alpha) \ge 0`, ``shape=[...]``.
+
+        Contract: convex in ``body_velocity`` (``[3, ...]``), homogeneous of degree
+        :attr:`homogeneity` jointly with ``shape_velocity`` (``[m, ...]``).
+        """
+
+    @abc.abstractmethod
+    def at(self, shape_velocity) -> AbstractDissipationState:
+        """The dissipation at batch-last shape velocities ``[m, ...]``, flattened to ``N`` states.
+
+        Contract: its minimiser is the minimiser of :meth:`value` over the body velocity.
+        """
+
+    def minimize(self, shape_velocity, solver: str = "auto") -> DissipationMinimum:
+        r"""Exact body velocity :math:`\xi^* = \arg\min_\xi D(\xi)`, flattened batch-last.
+
+        Parameters
+        ----------
+        shape_velocity : ndarray, shape=[m, ...]
+            Batch-last shape velocities, same batch shape as the dissipation.
+        solver : {"auto", "enumerate", "newton"}
+
+        Returns
+        -------
+        DissipationMinimum
+            With ``N = prod(batch_shape)`` columns.
+        """
+        check_choice(solver, "solver", SOLVERS)
+        return self.at(shape_velocity).minimize(solver)
+
+    def power(self, body_velocity, shape_velocity):
+        """Power ``homogeneity · D`` at a body velocity (Euler's theorem at the minimiser)."""
+        return self.homogeneity * self.value(body_velocity, shape_velocity)
 
 
+@final
 @dataclass(frozen=True)
-class ChannelState:
+class ChannelState(AbstractDissipationState):
     r"""The channels at a flat batch of states: body map and the rates due to shape change.
 
     This is all the minimiser needs; :meth:`ChannelDissipation.at` builds it, and a
@@ -163,8 +338,9 @@ class ChannelState:
         return DissipationMinimum(xi, r, _coefficients(self.forward, self.backward, r))
 
 
+@final
 @dataclass(frozen=True)
-class ChannelDissipation:
+class ChannelDissipation(AbstractDissipation):
     r"""Dissipation :math:`D = \tfrac12\sum_k c_k(\operatorname{sign} r_k) r_k^2` at a batch of shapes.
 
     Parameters
@@ -197,6 +373,11 @@ class ChannelDissipation:
         object.__setattr__(self, "backward", cb)
 
     @property
+    def homogeneity(self) -> int:
+        r"""2: one-sided quadratic channels, :math:`P = 2D` and :math:`F = \sqrt P`."""
+        return 2
+
+    @property
     def n_channels(self) -> int:
         """Number of channels ``K``."""
         return self.body_map.shape[0]
@@ -213,8 +394,8 @@ class ChannelDissipation:
 
     @property
     def asymmetric(self) -> np.ndarray:
-        """Indices of the channels whose forward and backward coefficients differ."""
-        return np.flatnonzero(self.forward != self.backward)
+        """Indices of the direction-dependent channels (forward and backward coefficients differ)."""
+        return _asymmetric(self.forward, self.backward)
 
     # ------------------------------------------------------------------ evaluation
     def flat_maps(self):
@@ -243,23 +424,31 @@ class ChannelDissipation:
 
     # ------------------------------------------------------------------ cones
     def backward_mask(self, pattern):
-        """Channel mask ``[K, N]`` of a sign pattern of the asymmetric channels.
+        """Channel mask ``[K, N]`` of a :class:`~finsler.pattern.DragPattern` (or its bool array).
 
-        ``pattern`` is bool ``[..., n_asym]`` (True: backward) with the batch shape of this
-        dissipation (``N = prod(batch_shape)``); the symmetric channels are False (both of
-        their coefficients are equal).
+        ``pattern`` covers the direction-dependent channels, ``[..., n_asym]`` with the batch
+        shape of this dissipation (``N = prod(batch_shape)``); the other channels are False
+        (both of their coefficients are equal).
         """
-        n = int(np.prod(self.batch_shape, dtype=int))
-        asym = self.asymmetric
-        mask = np.zeros((self.n_channels, n), dtype=bool)
-        mask[asym] = np.asarray(pattern, dtype=bool).reshape(n, asym.size).T
-        return mask
+        if not isinstance(pattern, DragPattern):
+            pattern = DragPattern(np.asarray(pattern, dtype=bool))
+        return pattern.channel_mask(self.asymmetric, self.n_channels)
 
     def pattern_coefficients(self, backward_mask):
         """Coefficients ``[K, ...]`` of a sign pattern: ``backward_mask`` is bool ``[K, ...]``."""
         return self.coefficients(np.where(backward_mask, -1.0, 1.0))
 
     def cone_map(self, backward_mask):
+        """Deprecated: use :meth:`finsler.PiecewiseConnection.cone_map` (the one cone-map API)."""
+        warnings.warn(
+            "ChannelDissipation.cone_map is deprecated; use system.connection.cone_map(alpha, "
+            "pattern), which takes a DragPattern and returns [..., 3, m]",
+            DeprecationWarning,
+            2,
+        )
+        return self._cone_map(backward_mask)
+
+    def _cone_map(self, backward_mask):
         r"""Linear map :math:`A_s = -M_s^{-1}B_s` of one sign pattern, ``shape=[3, m, ...]``.
 
         ``backward_mask`` (bool ``[K, ...]``, broadcastable) marks the channels taken with
@@ -285,30 +474,13 @@ class ChannelDissipation:
         ad = np.asarray(shape_velocity, dtype=float).reshape(self.shape_dim, t.shape[2])
         return ChannelState(t, np.einsum("kan,an->kn", w, ad), self.forward, self.backward)
 
-    def minimize(self, shape_velocity, solver: str = "auto") -> DissipationMinimum:
-        r"""Exact body velocity :math:`\xi^* = \arg\min_\xi D(\xi)`, flattened batch-last.
-
-        Parameters
-        ----------
-        shape_velocity : ndarray, shape=[m, ...]
-            Batch-last shape velocities, same batch shape as the maps.
-        solver : {"auto", "enumerate", "newton"}
-
-        Returns
-        -------
-        DissipationMinimum
-            With ``N = prod(batch_shape)`` columns.
-        """
-        check_choice(solver, "solver", SOLVERS)
-        return self.at(shape_velocity).minimize(solver)
-
 
 class _Problem:
     """One flat batch of minimisations, split into a base quadratic and asymmetric excesses."""
 
     def __init__(self, t, wr, forward, backward):
         self.t, self.wr = t, wr
-        asym = np.flatnonzero(forward != backward)
+        asym = _asymmetric(forward, backward)
         self.n_asym = asym.size
         low = np.minimum(forward, backward)
         # Base normal equations M_b xi + b_b = 0 of every channel at its smaller coefficient.
@@ -317,6 +489,9 @@ class _Problem:
         for q, (i, j) in enumerate(SYM_INDEX):
             np.einsum("kn,kn->n", ct[:, i], t[:, j], out=self.m_base[q])
         self.b_base = np.einsum("kin,kn->in", ct, wr)
+        bad = _undetermined(self.m_base)
+        if bad.any():
+            raise UndeterminedBodyVelocity(np.flatnonzero(bad), bad.size)
         self.p_base = sym_inverse(self.m_base)
         self.x_base = sym_matvec(self.p_base, self.b_base)  # base solution is -x_base
         self.ta, self.wa = t[asym], wr[asym]

@@ -1,13 +1,19 @@
 r"""Locomotor systems on a shape space of dimension ``m``.
 
 :class:`AbstractLocomotor` is the interface every analysis uses: the exact body velocity
-:math:`\xi(\alpha, \dot\alpha)` and the dissipated power :math:`P(\alpha, \dot\alpha)`. Its
-Finsler metric :math:`F = \sqrt P` is derived, never re-implemented.
+:math:`\xi(\alpha, \dot\alpha)` and the dissipated power :math:`P(\alpha, \dot\alpha)`,
+positively homogeneous of degree :attr:`~AbstractLocomotor.homogeneity` ``d`` in
+:math:`\dot\alpha`. Its Finsler metric :math:`F = P^{1/d}` is derived, never re-implemented.
 
 :class:`AbstractDissipativeLocomotor` derives both from one primitive, the
-:class:`~finsler.dissipation.ChannelDissipation` at a shape: the body velocity is the unique
-minimiser of the dissipation, found by the framework. Its piecewise connection (cones and
-their linear maps) is derived from the same primitive.
+:class:`~finsler.dissipation.AbstractDissipation` at a shape (for drag,
+:class:`~finsler.dissipation.ChannelDissipation`): the body velocity is the unique minimiser
+of the dissipation, found by the framework. Its piecewise connection (cones and their linear
+maps) and its drag patterns are derived from the same primitive. The hooks and their
+contracts are collected in ``docs/dissipation.md``.
+
+This module is the top of :mod:`finsler`'s module graph: the metric and the connection know
+systems only through :mod:`finsler.contract`.
 """
 
 from __future__ import annotations
@@ -18,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .connection import PiecewiseConnection
-from .dissipation import SOLVERS, ChannelDissipation, ChannelState
+from .dissipation import SOLVERS, AbstractDissipation, AbstractDissipationState, UndeterminedBodyVelocity
 from .metric import PowerMetric
 from .validation import as_float_array, broadcast_batch, check_choice
 
@@ -48,11 +54,23 @@ class AbstractLocomotor(abc.ABC):
 
     @abc.abstractmethod
     def power(self, alpha, alpha_dot):
-        """Dissipated power, ``shape=[...]``; positively 2-homogeneous in ``alpha_dot``."""
+        """Dissipated power, ``shape=[...]``; positively homogeneous of degree :attr:`homogeneity`."""
+
+    @property
+    def homogeneity(self) -> int:
+        r"""Degree ``d`` of positive homogeneity of :meth:`power` in ``alpha_dot``: 2 by default.
+
+        Contract (an overridable hook): a constant with
+        :math:`P(\alpha, c\dot\alpha) = c^d P(\alpha, \dot\alpha)` for every ``c > 0`` and the
+        body velocity 1-homogeneous; the Finsler norm is :math:`F = P^{1/d}`. Override with 1
+        for rate-independent dissipation (dry friction, ``F = P``); a dissipative locomotor
+        returns its dissipation's :attr:`~finsler.dissipation.AbstractDissipation.homogeneity`.
+        """
+        return 2
 
     @property
     def metric(self):
-        r"""The Finsler metric :math:`F = \sqrt{P}` induced by dissipation."""
+        r"""The Finsler metric :math:`F = P^{1/d}` induced by dissipation (:class:`PowerMetric`)."""
         return PowerMetric(self)
 
     def check_state(self, alpha, alpha_dot):
@@ -85,6 +103,11 @@ def check_locomotor(system, shape_dim: int | None = None):
     return system
 
 
+def _check_channels(channels, n_channels):
+    if channels.size and (channels.min() < 0 or channels.max() >= n_channels):
+        raise ValueError(f"channels must be indices in [0, {n_channels - 1}], got {channels.tolist()}")
+
+
 @dataclass(frozen=True)
 class SolvedState:
     """The exact solution at a batch of states.
@@ -103,49 +126,91 @@ class SolvedState:
 
 
 class AbstractDissipativeLocomotor(AbstractLocomotor):
-    """A locomotor whose dissipation is a sum of one-sided quadratic channels.
+    """A locomotor whose body velocity minimises a dissipation (e.g. one-sided quadratic channels).
 
     Subclasses provide :attr:`shape_dim` and :meth:`dissipation`; body velocity, power,
-    drag channels, the piecewise connection and the Finsler metric all follow. A subclass
-    may also override :meth:`channel_state` with a faster direct construction.
+    drag patterns, the piecewise connection and the Finsler metric all follow. A subclass
+    may also override the hooks :meth:`channel_state` (a faster direct construction) and
+    :attr:`direction_dependent` (known without building a dissipation), and
+    :attr:`homogeneity` for a dissipation that is not quadratic; each states its contract.
     """
 
     @abc.abstractmethod
-    def dissipation(self, alpha) -> ChannelDissipation:
-        """The channels at shapes ``alpha`` (``shape=[N, m]``, validated), batch-last ``[.., N]``."""
+    def dissipation(self, alpha) -> AbstractDissipation:
+        """The dissipation at shapes ``alpha`` (``shape=[N, m]``, validated), batch-last ``[.., N]``.
 
-    def channel_state(self, alpha, alpha_dot) -> ChannelState:
-        """Channels at validated flat states ``alpha``, ``alpha_dot`` (``shape=[N, m]``)."""
+        Contract: an :class:`~finsler.dissipation.AbstractDissipation` (for drag, a
+        :class:`~finsler.dissipation.ChannelDissipation`) with ``shape_dim == m`` and
+        ``batch_shape == (N,)``, deterministic, whose minimiser over the body velocity is
+        unique at every state; its ``homogeneity`` equals :attr:`homogeneity`. It is
+        called with unit-scaled shape velocities (largest component in ``[0.5, 1)``), so it
+        needs no care for extreme magnitudes.
+        """
+
+    def channel_state(self, alpha, alpha_dot) -> AbstractDissipationState:
+        """The dissipation at validated flat states ``alpha``, ``alpha_dot`` (``shape=[N, m]``).
+
+        Contract (an overridable hook, e.g. to skip building the full ``shape_map``): equal to
+        ``self.dissipation(alpha).at(alpha_dot.T)`` (same body map, rates and coefficients
+        up to rounding, checked by :func:`finsler.testing.check_system`). ``alpha_dot`` is
+        unit-scaled, as for :meth:`dissipation`.
+        """
         return self.dissipation(alpha).at(alpha_dot.T)
 
-    def _solve(self, alpha, alpha_dot, solver, outputs):
+    @property
+    def direction_dependent(self) -> np.ndarray:
+        """Indices of the direction-dependent channels, whose signs make the drag pattern.
+
+        Contract (an overridable hook): the int array
+        ``self.dissipation(alpha).asymmetric``, the same at every shape; the default reads it
+        at ``alpha = 0``. A subclass that knows its coefficients overrides it cheaply.
+        """
+        return np.asarray(self.dissipation(np.zeros((1, self.shape_dim))).asymmetric)
+
+    def _solve(self, alpha, alpha_dot, solver, outputs, channels=None):
         """Validate, then solve block by block; ``outputs`` names the arrays to return.
 
         Only the named outputs are allocated (the channel rates of 10^6 states of a long
-        chain are hundreds of MB), and the body velocity alone skips the rates entirely.
+        chain are hundreds of MB), and the body velocity alone skips the rates entirely;
+        ``"pattern"`` is ``rates[channels] < 0``, kept per block.
+
+        Each state is solved at its shape velocity scaled by a power of two to a largest
+        component in ``[0.5, 1)`` and scaled back (homogeneity): power-of-two scaling is
+        exact, so nothing changes in the normal range, while shape velocities near the ends
+        of the float range no longer underflow or overflow inside the solver.
         """
         alpha, alpha_dot, batch = self.check_state(alpha, alpha_dot)
         check_choice(solver, "solver", SOLVERS)
         m = self.shape_dim
         alpha, alpha_dot = alpha.reshape(-1, m), alpha_dot.reshape(-1, m)
         n = alpha.shape[0]
+        exponent = np.frexp(np.max(np.abs(alpha_dot), axis=1, initial=0.0))[1]
+        unit = np.ldexp(alpha_dot, -exponent[:, None])
+        degree = self.homogeneity
         out = {}
         for start in range(0, max(n, 1), CHUNK):
             block = slice(start, start + CHUNK)
-            state = self.channel_state(alpha[block], alpha_dot[block])
-            if outputs == ("body_velocity",):
-                parts = {"body_velocity": state.body_velocity(solver).T}
-            else:
-                minimum = state.minimize(solver)
-                parts = {
-                    "body_velocity": minimum.body_velocity.T,
-                    "rates": minimum.rates.T,
-                    "power": minimum.power,
-                }
+            e = exponent[block]
+            try:
+                state = self.channel_state(alpha[block], unit[block])
+                if outputs == ("body_velocity",):
+                    parts = {"body_velocity": np.ldexp(state.body_velocity(solver), e).T}
+                else:
+                    minimum = state.minimize(solver)
+                    parts = {
+                        "body_velocity": np.ldexp(minimum.body_velocity, e).T,
+                        "rates": np.ldexp(minimum.rates, e).T,
+                        "power": np.ldexp(minimum.power, degree * e),
+                    }
+                    if channels is not None:
+                        _check_channels(channels, minimum.rates.shape[0])
+                        parts["pattern"] = (minimum.rates[channels] < 0).T
+            except UndeterminedBodyVelocity as exc:
+                raise exc.shifted(start, n) from None
             for name in outputs:
                 part = parts[name]
                 if name not in out:
-                    out[name] = np.empty((n,) + part.shape[1:])
+                    out[name] = np.empty((n,) + part.shape[1:], dtype=part.dtype)
                 out[name][block] = part
         return tuple(out[name].reshape(batch + out[name].shape[1:]) for name in outputs)
 
@@ -172,8 +237,36 @@ class AbstractDissipativeLocomotor(AbstractLocomotor):
         return self._solve(alpha, alpha_dot, solver, ("body_velocity",))[0]
 
     def power(self, alpha, alpha_dot, solver: str = "auto"):
-        r"""Dissipated power :math:`P = \sum_k c_k r_k^2 \ge 0` at the solution, ``shape=[...]``."""
+        r"""Dissipated power :math:`P = d\,D(\xi^*) \ge 0` at the solution, ``shape=[...]``.
+
+        For quadratic channels :math:`P = \sum_k c_k r_k^2`. It overflows to ``inf`` only
+        where the true value exceeds the float range (``metric.norm`` does not).
+        """
         return self._solve(alpha, alpha_dot, solver, ("power",))[0]
+
+    def pattern(self, alpha, alpha_dot, solver: str = "auto", channels=None):
+        """The drag pattern at the solution: True where a channel runs backward (rate < 0).
+
+        Parameters
+        ----------
+        alpha, alpha_dot : array_like, shape=[..., m]
+        solver : {"auto", "enumerate", "newton"}
+        channels : array_like of int, optional
+            Channel indices; default :attr:`direction_dependent` (the
+            :class:`~finsler.pattern.DragPattern` layout).
+
+        Returns
+        -------
+        ndarray of bool, shape=[..., n]
+            ``DragPattern(result)`` gives its codes and labels. Computed block by block: only
+            the result is allocated, not the rates of every state.
+        """
+        if channels is None:
+            channels = self.direction_dependent
+        channels = np.asarray(channels)
+        if channels.ndim != 1 or (channels.size and channels.dtype.kind not in "iu"):
+            raise TypeError(f"channels must be a 1-D array of channel indices, got {channels!r}")
+        return self._solve(alpha, alpha_dot, solver, ("pattern",), channels.astype(int))[0]
 
     @property
     def connection(self):

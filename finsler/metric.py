@@ -3,7 +3,8 @@ r"""Finsler metrics on shape space.
 One primitive is abstract, the norm :math:`F(\alpha, v)`: positively 1-homogeneous and
 convex in ``v``, not necessarily even. Everything else (squared norm, reversibility,
 asymmetry, fundamental tensor) is derived from it. :class:`PowerMetric` is the metric that
-dissipation induces, :math:`F = \sqrt{P}` (docs/math.md §4); :class:`RiemannianMetric` is the
+dissipation induces, :math:`F = P^{1/d}` with ``d`` the system's homogeneity degree
+(:math:`\sqrt P` for viscous drag, docs/math.md §4); :class:`RiemannianMetric` is the
 reversible special case :math:`F^2 = v^\top G(\alpha) v`.
 """
 
@@ -15,6 +16,8 @@ from typing import final
 
 import numpy as np
 
+from .contract import DissipativeLocomotor, Locomotor
+from .pattern import DragPattern, as_pattern_array
 from .validation import as_float_array, as_int, as_positive_scalar, broadcast_batch
 
 __all__ = ["AbstractFinslerMetric", "PowerMetric", "RiemannianMetric"]
@@ -127,21 +130,21 @@ class RiemannianMetric(AbstractFinslerMetric):
 @final
 @dataclass(frozen=True)
 class PowerMetric(AbstractFinslerMetric):
-    r"""The Finsler metric of dissipated power, :math:`F(\alpha, v) = \sqrt{P(\alpha, v)}`.
+    r"""The Finsler metric of dissipated power, :math:`F(\alpha, v) = P(\alpha, v)^{1/d}`.
 
-    Riemannian (sysplotter's power metric) when every drag channel is reversible.
+    ``d`` is the system's :attr:`~finsler.AbstractLocomotor.homogeneity` (2 for drag:
+    :math:`F = \sqrt P`, Riemannian, sysplotter's power metric, when every drag channel is
+    reversible; 1 for rate-independent friction: :math:`F = P`).
 
     Parameters
     ----------
     system : AbstractLocomotor
     """
 
-    system: object
+    system: Locomotor
 
     def __post_init__(self):
-        from .locomotor import AbstractLocomotor  # here: locomotor imports this module
-
-        if not isinstance(self.system, AbstractLocomotor):
+        if not isinstance(self.system, Locomotor):
             raise TypeError(
                 f"system must be an AbstractLocomotor, got {type(self.system).__name__}"
             )
@@ -152,15 +155,29 @@ class PowerMetric(AbstractFinslerMetric):
         return self.system.shape_dim
 
     def norm(self, alpha, v):
-        r""":math:`\sqrt{P(\alpha, v)}`, ``shape=[...]``."""
-        return np.sqrt(self.system.power(alpha, v))
+        r""":math:`P(\alpha, v)^{1/d}`, ``shape=[...]``, computed as :math:`s\,F(\alpha, v/s)`.
+
+        ``s`` is a power of two near :math:`\max_i |v_i|` (exact scaling, by homogeneity), so
+        ``F`` is finite and exactly 1-homogeneous to rounding over the whole float range
+        (``P`` itself under- or overflows beyond about ``|v| ~ 1e±154``).
+        """
+        v = as_float_array(v, "v", trailing=self.dim)
+        exponent = np.frexp(np.max(np.abs(v), axis=-1, initial=0.0))[1]
+        unit = np.ldexp(v, -exponent[..., None])
+        p = self.system.power(alpha, unit)
+        degree = self.system.homogeneity
+        return np.ldexp(np.sqrt(p) if degree == 2 else p ** (1.0 / degree), exponent)
 
     def cone_tensor(self, alpha, pattern):
         r"""Exact tensor :math:`G_s` with :math:`F^2 = v^\top G_s v` on the cone of ``pattern``.
 
         :math:`G_s = \sum_k c_k^s (T_k A_s + W_k)^\top (T_k A_s + W_k)`, ``shape=[..., m, m]``.
-        Requires a dissipative system (see :class:`~finsler.locomotor.AbstractDissipativeLocomotor`).
+        Requires a dissipative system with quadratic channels (see
+        :class:`~finsler.locomotor.AbstractDissipativeLocomotor`); ``pattern`` is a
+        :class:`~finsler.pattern.DragPattern` or its bool array.
         """
+        if not isinstance(self.system, DissipativeLocomotor) or self.system.homogeneity != 2:
+            raise TypeError("cone_tensor needs a dissipative system with quadratic channels")
         conn = self.system.connection
         m = self.dim
         a_s = conn.cone_map(alpha, pattern)  # [..., 3, m]
@@ -170,7 +187,8 @@ class PowerMetric(AbstractFinslerMetric):
         t, w = diss.flat_maps()
         a_flat = np.moveaxis(a_s.reshape(-1, 3, m), 0, -1)  # [3, m, N]
         rate_map = np.einsum("kin,ian->kan", t, a_flat) + w  # [K, m, N]
-        pattern = np.broadcast_to(np.asarray(pattern), batch + (diss.asymmetric.size,))
-        c = diss.pattern_coefficients(diss.backward_mask(pattern))
+        asym = self.system.direction_dependent
+        pattern = DragPattern(np.broadcast_to(as_pattern_array(pattern, asym.size), batch + (asym.size,)))
+        c = diss.pattern_coefficients(pattern.channel_mask(asym, diss.n_channels))
         g = np.einsum("kn,kan,kbn->nab", c, rate_map, rate_map)
         return g.reshape(batch + (m, m))

@@ -10,18 +10,22 @@ Checked for every :class:`~finsler.AbstractLocomotor`:
 - batching: ``(N, m)`` and ``(a, b, m)`` batches, broadcasting of ``alpha`` against
   ``alpha_dot``, and agreement of batched with one-at-a-time results;
 - the physics: :math:`P \ge 0`, :math:`\xi(\alpha, 0) = 0`, positive homogeneity
-  :math:`\xi(\alpha, c\dot\alpha) = c\,\xi`, :math:`P(\alpha, c\dot\alpha) = c^2 P` for
-  :math:`c > 0`, and the metric :math:`F = \sqrt P`;
+  :math:`\xi(\alpha, c\dot\alpha) = c\,\xi`, :math:`P(\alpha, c\dot\alpha) = c^d P` for
+  :math:`c > 0` with ``d`` the system's ``homogeneity``, and the metric :math:`F = P^{1/d}`;
 - finiteness and float64 results;
 - bad input (wrong trailing size, NaN, text, non-broadcasting batches) raises
   ``ValueError``/``TypeError`` naming the argument;
 - determinism: the same call twice gives bit-identical arrays.
 
-Additionally for an :class:`~finsler.AbstractDissipativeLocomotor`: ``dissipation`` has the
-documented batch-last layout (and an overridden ``channel_state`` builds the same channels),
-the body velocity minimises the dissipation (no random
-perturbation lowers it), :math:`P = 2D(\xi^*)`, and the connection's cone map of the
-solution's pattern reproduces the body velocity.
+Additionally for an :class:`~finsler.AbstractDissipativeLocomotor`: first, that the dissipation
+determines the body velocity at every state (else that one failure is reported and nothing
+else is run, since every other check would fail through it); ``dissipation`` is an
+:class:`~finsler.dissipation.AbstractDissipation` with the documented batch-last layout and the
+system's homogeneity degree (and an overridden ``channel_state`` builds the same channels),
+``direction_dependent`` is its ``asymmetric`` channels, the body velocity minimises the
+dissipation (no random perturbation lowers it), :math:`P = d\,D(\xi^*)`, and for channel
+dissipations the connection's cone map of the solution's pattern reproduces the body
+velocity.
 """
 
 from __future__ import annotations
@@ -30,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dissipation import ChannelDissipation
+from .dissipation import AbstractDissipation, ChannelDissipation, UndeterminedBodyVelocity
 from .locomotor import AbstractDissipativeLocomotor, AbstractLocomotor
 from .validation import as_int
 
@@ -143,16 +147,24 @@ def _check_physics(system, states):
     zero = np.zeros_like(ad)
     _require(np.all(system.body_velocity(a, zero) == 0), "body_velocity(alpha, 0) must be 0")
     _require(np.all(system.power(a, zero) == 0), "power(alpha, 0) must be 0")
+    d = system.homogeneity
+    _require(
+        isinstance(d, (int, np.integer)) and not isinstance(d, bool) and d >= 1,
+        f"homogeneity must be a positive int, got {d!r}",
+    )
     for c in (1e-3, 0.5, 7.0):
         _require(
             _close(system.body_velocity(a, c * ad), c * xi, c * np.max(np.abs(xi))),
             f"body_velocity must be positively 1-homogeneous in alpha_dot (c={c})",
         )
         _require(
-            _close(system.power(a, c * ad), c**2 * p, c**2 * np.max(p)),
-            f"power must be positively 2-homogeneous in alpha_dot (c={c})",
+            _close(system.power(a, c * ad), c**d * p, c**d * np.max(p)),
+            f"power must be positively {d}-homogeneous in alpha_dot (c={c}), as homogeneity says",
         )
-    _require(_close(system.metric.norm(a, ad), np.sqrt(p)), "metric.norm must equal sqrt(power)")
+    _require(
+        _close(system.metric.norm(a, ad), p ** (1.0 / d)),
+        f"metric.norm must equal power**(1/{d})",
+    )
 
 
 def _expect_error(call, errors, name):
@@ -191,11 +203,30 @@ def _check_determinism(system, states):
 
 
 # ---------------------------------------------------------------------- dissipative checks
+def _check_determined(system, states):
+    """Raises the solver's one clear error where the body velocity is not determined."""
+    system.solve(states.alpha, states.alpha_dot)
+
+
 def _check_dissipation_layout(system, states):
     a = states.alpha
     n, m = a.shape
     diss = system.dissipation(a)
-    _require(isinstance(diss, ChannelDissipation), "dissipation must return a ChannelDissipation")
+    _require(
+        isinstance(diss, AbstractDissipation),
+        f"dissipation must return an AbstractDissipation, got {type(diss).__name__}",
+    )
+    _require(
+        diss.homogeneity == system.homogeneity,
+        f"dissipation homogeneity {diss.homogeneity} differs from the system's "
+        f"{system.homogeneity}",
+    )
+    _require(
+        np.array_equal(system.direction_dependent, diss.asymmetric),
+        "direction_dependent must equal dissipation(alpha).asymmetric",
+    )
+    if not isinstance(diss, ChannelDissipation):
+        return
     _require(
         diss.shape_dim == m and diss.batch_shape == (n,),
         f"dissipation(alpha[N, m]) must be batch-last with batch (N,), got body_map "
@@ -219,7 +250,10 @@ def _check_minimiser(system, states):
     diss = system.dissipation(a)
     xi = solved.body_velocity.T  # [3, N]
     d_star = diss.value(xi, ad.T)
-    _require(_close(solved.power, 2 * d_star), "power must equal 2 D(xi*)")
+    _require(
+        _close(solved.power, diss.homogeneity * d_star),
+        f"power must equal {diss.homogeneity} D(xi*) (the homogeneity degree times D)",
+    )
     rng = np.random.default_rng(1)
     scale = np.max(np.abs(xi), axis=0) + np.max(np.abs(ad), axis=1)
     for step in (1e-6, 1e-3, 1e-1):
@@ -233,6 +267,8 @@ def _check_minimiser(system, states):
 
 def _check_cone_map(system, states):
     a, ad = states.alpha, states.alpha_dot
+    if not isinstance(system.dissipation(a[:1]), ChannelDissipation):
+        return  # cone maps are linear maps of quadratic channels
     conn = system.connection
     pattern = conn.pattern(a, ad)
     a_s = conn.cone_map(a, pattern)
@@ -291,7 +327,8 @@ def check_system(
     if not np.isfinite(alpha_scale) or alpha_scale <= 0:
         raise ValueError(f"alpha_scale must be finite and > 0, got {alpha_scale!r}")
     checks = _GENERIC
-    if isinstance(system, AbstractDissipativeLocomotor):
+    dissipative = isinstance(system, AbstractDissipativeLocomotor)
+    if dissipative:
         checks = checks + _DISSIPATIVE
     results = []
     try:
@@ -305,6 +342,14 @@ def check_system(
             rng.uniform(-alpha_scale, alpha_scale, size=(n_states, m)),
             rng.normal(size=(n_states, m)),
         )
+        if dissipative:
+            try:
+                _check_determined(system, states)
+            except UndeterminedBodyVelocity as exc:  # every other check would fail through it
+                results.append(CheckResult("determined", False, str(exc)))
+                checks = ()
+            except Exception:  # noqa: BLE001 - any other failure is reported by the checks below
+                pass
     for check in checks:
         name = check.__name__.removeprefix("_check_")
         try:

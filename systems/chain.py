@@ -24,13 +24,15 @@ import numpy as np
 from finsler import AbstractDissipativeLocomotor, ChannelDissipation, ChannelState, se2
 from finsler.validation import as_float_array
 
-from .drag import ScaledDrag, ViscousDrag
+from .drag import AbstractLinkDrag, ViscousDrag, link_channel_coefficients
 
 __all__ = ["FRAMES", "LinkChain"]
 
 FRAMES = ("com-mean", "centered", "tail", "head")
 
-_DRAG_TYPES = (ViscousDrag, ScaledDrag)
+# The body-frame maps are two dense float64 matrices of about N² entries each (evaluating
+# them is N² per state anyway); longer chains are refused rather than exhausting memory.
+_MAX_FRAME_MAP_BYTES = 2**30
 
 
 def _apply(matrix, x):
@@ -55,8 +57,10 @@ class LinkChain(AbstractDissipativeLocomotor):
     ----------
     link_lengths : array_like, shape=[N]
         Positive, finite link lengths, tail first.
-    drag : ViscousDrag or ScaledDrag, or a sequence of N of them
-        One drag model for every link, or one per link (tail first).
+    drag : AbstractLinkDrag, or a sequence of N of them
+        One drag model for every link, or one per link (tail first), e.g.
+        :class:`~systems.ViscousDrag`, :class:`~systems.ScaledDrag` or a model of your own;
+        each link's channel coefficients are taken from it once, here.
     frame : {"com-mean", "centered", "tail", "head"} or int
         Body frame (see module docstring).
 
@@ -84,25 +88,32 @@ class LinkChain(AbstractDissipativeLocomotor):
         lengths.setflags(write=False)
         n = lengths.size
         drag = ViscousDrag() if self.drag is None else self.drag
-        if isinstance(drag, _DRAG_TYPES):
+        if isinstance(drag, AbstractLinkDrag):
             drags = (drag,) * n
         elif isinstance(drag, Sequence) and not isinstance(drag, str):
             drags = tuple(drag)
-            if len(drags) != n or not all(isinstance(d, _DRAG_TYPES) for d in drags):
-                raise TypeError(
-                    f"drag must be a ViscousDrag/ScaledDrag or a sequence of {n} of them"
-                )
+            if len(drags) != n or not all(isinstance(d, AbstractLinkDrag) for d in drags):
+                raise TypeError(f"drag must be an AbstractLinkDrag or a sequence of {n} of them")
         else:
             raise TypeError(
-                f"drag must be a ViscousDrag/ScaledDrag or a sequence of them, got "
-                f"{type(drag).__name__}"
+                f"drag must be an AbstractLinkDrag (e.g. ViscousDrag, ScaledDrag) or a "
+                f"sequence of them, got {type(drag).__name__}"
             )
         frame = self._check_frame(self.frame, n)
-        L = lengths
-        lat = np.array([d.lateral for d in drags])
+        need = 16 * n * n
+        if need > _MAX_FRAME_MAP_BYTES:
+            raise ValueError(
+                f"link_lengths: a chain of {n} links needs about {need / 2**20:.0f} MiB for its "
+                f"body-frame maps (2 N² floats), more than the {_MAX_FRAME_MAP_BYTES >> 20} MiB "
+                f"allowed; use at most {int((_MAX_FRAME_MAP_BYTES / 16) ** 0.5)} links"
+            )
         phi_map, centre_map = self._frame_maps(*self._frame_spec(frame, lengths), lengths)
-        forward = np.concatenate([L * [d.forward for d in drags], L * lat, lat * L**3 / 12])
-        backward = np.concatenate([L * [d.backward for d in drags], L * lat, lat * L**3 / 12])
+        # [N, 3 channels, 2 sides] -> channel order: longitudinal, lateral, rotational.
+        coefficients = np.stack(
+            [link_channel_coefficients(d, L) for d, L in zip(drags, lengths, strict=True)]
+        )
+        forward = coefficients[:, :, 0].T.ravel()
+        backward = coefficients[:, :, 1].T.ravel()
         set_field = object.__setattr__  # frozen: fields and derived arrays are set once, here
         set_field(self, "link_lengths", lengths)
         set_field(self, "drag", drag)
@@ -157,13 +168,19 @@ class LinkChain(AbstractDissipativeLocomotor):
         ``0 < j < i``) and the frame point :math:`\sum_l p_l(\Gamma_{lj} + o_l[l=j]) e_j`.
         """
         n = lengths.size
-        i, k = np.meshgrid(np.arange(n), np.arange(n - 1), indexing="ij")
+        # Built in place from triangular masks: no N×N index temporaries.
         tail_weight = np.array([ang_w[j + 1 :].sum() for j in range(n - 1)])
-        phi_map = (i > k) - tail_weight[None, :]
-        i, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
-        gamma = lengths[None, :] / 2 * ((j < i).astype(float) + ((0 < j) & (j <= i)))
+        phi_map = np.tri(n, n - 1, -1)  # [i > k]
+        phi_map -= tail_weight[None, :]
+        gamma = np.tri(n, n, -1)  # [j < i]
+        inner = np.tri(n, n, 0, dtype=bool)  # [j <= i]
+        inner[:, 0] = False  # [0 < j <= i]
+        gamma += inner
+        del inner
+        gamma *= lengths[None, :] / 2
         frame_point = pos_w @ gamma + pos_w * offset
-        return phi_map, gamma - frame_point[None, :]
+        gamma -= frame_point[None, :]
+        return phi_map, gamma
 
     # ------------------------------------------------------------------ geometry
     @property
@@ -183,8 +200,13 @@ class LinkChain(AbstractDissipativeLocomotor):
 
     @property
     def is_reversible(self) -> bool:
-        """True when every link's forward and backward drag are equal."""
+        """True when every channel's forward and backward coefficients are equal."""
         return bool(np.all(self._forward == self._backward))
+
+    @property
+    def direction_dependent(self) -> np.ndarray:
+        """Indices of the direction-dependent channels, from the coefficients (no solve)."""
+        return np.flatnonzero(self._forward != self._backward)
 
     def _body_geometry(self, alpha):
         r"""Link directions and centres in the body frame, batch-last.
@@ -271,8 +293,12 @@ class LinkChain(AbstractDissipativeLocomotor):
         return np.stack([rates[..., :n], rates[..., n : 2 * n], rates[..., 2 * n :]], axis=-1)
 
     def drag_pattern(self, alpha, alpha_dot, solver: str = "auto"):
-        """True where a link slides backward (rough drag), bool ``shape=[..., N]``, tail first."""
-        return self.solve(alpha, alpha_dot, solver).rates[..., : self.n_links] < 0
+        """True where a link slides backward (rough drag), bool ``shape=[..., N]``, tail first.
+
+        Every link's longitudinal channel, direction-dependent or not (for a chain of scaled
+        links, the :class:`~finsler.DragPattern` layout); computed block by block.
+        """
+        return self.pattern(alpha, alpha_dot, solver, channels=np.arange(self.n_links))
 
     def __repr__(self):
         return (

@@ -1,21 +1,80 @@
-"""Resistive drag models for slender links, per unit length.
+"""Drag models for slender links: each gives a link's channel coefficients from its length.
 
-Each link of length ``L`` gets three channels in its own frame: longitudinal
-(coefficient ``L·forward`` when sliding toward its head, ``L·backward`` toward its tail),
-lateral (``L·lateral``) and rotational (``lateral·L³/12``, sysplotter's low-Reynolds model).
+A link has three channels in its own frame (docs/math.md §1): longitudinal (rate along the
+link, positive toward its head), lateral (across it, positive to its left) and rotational
+(its angular velocity). A drag model is an :class:`AbstractLinkDrag`: its one primitive,
+:meth:`~AbstractLinkDrag.channel_coefficients`, gives the (forward, backward) coefficient of
+each channel for a link of a given length; :class:`~systems.LinkChain` asks every link's model
+once, at construction, and knows nothing else about drag. Resistive-force theory per unit
+length (sysplotter's low-Reynolds model) gives ``(L·forward, L·backward)`` longitudinally,
+``L·lateral`` laterally and ``lateral·L³/12`` rotationally: :class:`ViscousDrag` and
+:class:`ScaledDrag`. ``docs/dissipation.md`` shows how to add a model.
 """
 
 from __future__ import annotations
 
+import abc
 from dataclasses import dataclass
+from typing import final
+
+import numpy as np
 
 from finsler.validation import as_positive_scalar
 
-__all__ = ["ScaledDrag", "ViscousDrag"]
+__all__ = ["AbstractLinkDrag", "ScaledDrag", "ViscousDrag", "link_channel_coefficients"]
 
 
+class AbstractLinkDrag(abc.ABC):
+    """Drag of one slender link, as the coefficients of its three channels."""
+
+    @abc.abstractmethod
+    def channel_coefficients(self, length: float):
+        """Coefficients of a link of ``length`` > 0, ``shape=[3, 2]``.
+
+        Contract: rows are the longitudinal, lateral and rotational channels; columns the
+        forward coefficient (used where the channel's rate is >= 0: toward the head, to the
+        left, counter-clockwise) and the backward one (rate < 0). All finite and > 0, a pure
+        function of ``length`` (the dissipation of a channel is ``c r² / 2``). Called once
+        per link when a chain is built; the chain validates the result there.
+        """
+
+
+def link_channel_coefficients(drag, length: float) -> np.ndarray:
+    """``drag.channel_coefficients(length)`` checked against the contract, ``shape=[3, 2]``.
+
+    Raises
+    ------
+    TypeError
+        ``drag`` is not an :class:`AbstractLinkDrag`.
+    ValueError
+        The result is not ``[3, 2]`` finite positive numbers.
+    """
+    if not isinstance(drag, AbstractLinkDrag):
+        raise TypeError(f"drag must be an AbstractLinkDrag, got {type(drag).__name__}")
+    c = np.asarray(drag.channel_coefficients(float(length)), dtype=float)
+    if c.shape != (3, 2) or not np.all(np.isfinite(c)) or np.any(c <= 0):
+        raise ValueError(
+            f"{type(drag).__name__}.channel_coefficients({length!r}) must return finite "
+            f"coefficients > 0 of shape (3, 2), got {c.tolist()}"
+        )
+    return c
+
+
+def _resistive(length, forward, backward, lateral):
+    """Resistive-force theory per unit length: the coefficients of one link."""
+    rotational = lateral * length**3 / 12
+    return np.array(
+        [
+            [length * forward, length * backward],
+            [length * lateral, length * lateral],
+            [rotational, rotational],
+        ]
+    )
+
+
+@final
 @dataclass(frozen=True)
-class ViscousDrag:
+class ViscousDrag(AbstractLinkDrag):
     """Reversible viscous drag: the classical low-Reynolds swimmer.
 
     Parameters
@@ -43,9 +102,14 @@ class ViscousDrag:
         """Longitudinal drag toward the tail (equal to forward: reversible)."""
         return self.longitudinal
 
+    def channel_coefficients(self, length: float):
+        """``[[L·longitudinal]*2, [L·lateral]*2, [lateral·L³/12]*2]``."""
+        return _resistive(length, self.longitudinal, self.longitudinal, self.lateral)
 
+
+@final
 @dataclass(frozen=True)
-class ScaledDrag:
+class ScaledDrag(AbstractLinkDrag):
     """Direction-dependent (scaled) drag: sliding backward costs more than forward.
 
     Parameters
@@ -66,3 +130,7 @@ class ScaledDrag:
     def __post_init__(self):
         for name in ("forward", "backward", "lateral"):
             object.__setattr__(self, name, as_positive_scalar(getattr(self, name), name))
+
+    def channel_coefficients(self, length: float):
+        """``[[L·forward, L·backward], [L·lateral]*2, [lateral·L³/12]*2]``."""
+        return _resistive(length, self.forward, self.backward, self.lateral)

@@ -88,10 +88,10 @@ def test_bad_drag(make, error, match):
 @pytest.mark.parametrize(
     ("drag", "match"),
     [
-        ("viscous", r"drag must be a ViscousDrag/ScaledDrag"),
-        (1.0, r"drag must be a ViscousDrag/ScaledDrag"),
-        ([ScaledDrag()], r"drag must be a ViscousDrag/ScaledDrag or a sequence of 2 of them"),
-        ([ScaledDrag(), 1.0], r"drag must be a ViscousDrag/ScaledDrag or a sequence of 2 of them"),
+        ("viscous", r"drag must be an AbstractLinkDrag \(e.g. ViscousDrag, ScaledDrag\)"),
+        (1.0, r"drag must be an AbstractLinkDrag \(e.g. ViscousDrag, ScaledDrag\)"),
+        ([ScaledDrag()], r"drag must be an AbstractLinkDrag or a sequence of 2 of them"),
+        ([ScaledDrag(), 1.0], r"drag must be an AbstractLinkDrag or a sequence of 2 of them"),
     ],
 )
 def test_bad_drag_argument(drag, match):

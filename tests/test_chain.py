@@ -76,7 +76,9 @@ def test_channel_rates_are_link_velocities(n, frame, data):
     local = link_frame_velocities(poses, vel)
     np.testing.assert_allclose(chain.link_velocities(alpha, alpha_dot), local, atol=1e-9)
     lon = chain.link_velocities(alpha, alpha_dot)[:, 0]
-    np.testing.assert_array_equal(chain.drag_pattern(alpha, alpha_dot), lon < 0)
+    # Where a rate underflows to ±0 (tiny alpha_dot) the pattern is its sign at unit scale.
+    seen = lon != 0
+    np.testing.assert_array_equal(chain.drag_pattern(alpha, alpha_dot)[seen], lon[seen] < 0)
 
 
 @pytest.mark.parametrize("n", range(2, 9))
