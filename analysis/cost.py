@@ -1,7 +1,7 @@
 r"""Energy, Finsler length, cost of transport and efficiency of a gait (docs/math.md §4-5).
 
 Over one period, with the dissipated power :math:`P(\alpha, \dot\alpha)` and the Finsler metric
-:math:`F = \sqrt P`,
+:math:`F = P^{1/d}` (:math:`\sqrt P` for drag),
 
 .. math:: E = \int_0^T P\,dt, \qquad \ell = \int_0^T F\,dt \quad (\text{re-pacing invariant}),
           \qquad E \ge \ell^2 / T,
@@ -39,7 +39,7 @@ class GaitCost:
     energy : float
         :math:`\int_0^T P\,dt`.
     metric_length : float
-        :math:`\int_0^T \sqrt P\,dt`.
+        :math:`\int_0^T F\,dt`, :math:`F = P^{1/d}` (:math:`\sqrt P` for drag).
     period : float
     cost_of_transport : float
         Energy per net distance :math:`\lVert(x, y)\rVert`; ``inf`` when the net distance is
@@ -69,7 +69,9 @@ def _cost(system, gait, rtol, reversed_cost=None):
     w = sol.node_weights
     power = np.maximum(sol.power, 0.0)  # rounding can leave -1e-20 where P = 0
     energy = float(np.sum(w * power))
-    length = float(np.sum(w * np.sqrt(power)))
+    # F from the metric (P^(1/d), scaled so that it neither under- nor overflows), not sqrt(P).
+    finsler = system.metric.norm(*gait.state(sol.node_times.ravel())).reshape(w.shape)
+    length = float(np.sum(w * finsler))
     g = sol.displacement
     distance = float(np.hypot(g[0], g[1]))
     moved = distance > 10.0 * sol.error_estimate + 1e-14 * sol.scale

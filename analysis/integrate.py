@@ -182,6 +182,11 @@ def _dips(t, signed, pattern, piece, min_width):
     """
     if t.size < 3 or signed.shape[1] == 0:
         return np.zeros(0)
+    # Exact power-of-two rescaling of times and values to about 1: no overflow in the
+    # divided differences at extreme periods, no change of a single bit otherwise.
+    e_t = np.frexp(np.max(np.abs(t)))[1]
+    e_y = np.frexp(np.max(np.abs(signed), axis=0))[1]
+    t, signed, min_width = np.ldexp(t, -e_t), np.ldexp(signed, -e_y), np.ldexp(min_width, -e_t)
     t0, t1, t2 = t[:-2, None], t[1:-1, None], t[2:, None]
     y0, y1, y2 = signed[:-2], signed[1:-1], signed[2:]
     same = (
@@ -202,7 +207,8 @@ def _dips(t, signed, pattern, piece, min_width):
         return np.zeros(0)
     where = np.where(risky[run], vertex[run], np.nan)
     first = np.nanmin(where, axis=1)
-    return np.concatenate([first, 0.5 * (t[:-2] + t[1:-1])[run], 0.5 * (t[1:-1] + t[2:])[run]])
+    new = np.concatenate([first, 0.5 * (t[:-2] + t[1:-1])[run], 0.5 * (t[1:-1] + t[2:])[run]])
+    return np.ldexp(new, e_t)
 
 
 def _segments(sw, gait, n_grid, extra_samples=()):
@@ -459,7 +465,8 @@ def solve_gait(
                 break
             g = se2.product(se2.exp(_magnus(xi, h)))
             weights = h[:, None] * _WEIGHTS
-            scale = float(np.sum(weights * np.linalg.norm(xi, axis=-1)))
+            e = np.frexp(np.max(np.abs(xi), initial=0.0))[1]  # exact rescaling: no overflow
+            scale = float(np.sum(weights * np.ldexp(np.linalg.norm(np.ldexp(xi, -e), axis=-1), e)))
             if previous is not None:
                 diff = float(np.max(np.abs(g - previous)))
                 err = _error_estimate(diff, previous_diff)

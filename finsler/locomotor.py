@@ -197,11 +197,12 @@ class AbstractDissipativeLocomotor(AbstractLocomotor):
                     parts = {"body_velocity": np.ldexp(state.body_velocity(solver), e).T}
                 else:
                     minimum = state.minimize(solver)
-                    parts = {
-                        "body_velocity": np.ldexp(minimum.body_velocity, e).T,
-                        "rates": np.ldexp(minimum.rates, e).T,
-                        "power": np.ldexp(minimum.power, degree * e),
-                    }
+                    with np.errstate(over="ignore", under="ignore"):  # beyond float range: inf/0
+                        parts = {
+                            "body_velocity": np.ldexp(minimum.body_velocity, e).T,
+                            "rates": np.ldexp(minimum.rates, e).T,
+                            "power": np.ldexp(minimum.power, degree * e),
+                        }
                     if channels is not None:
                         _check_channels(channels, minimum.rates.shape[0])
                         parts["pattern"] = (minimum.rates[channels] < 0).T

@@ -62,7 +62,9 @@ def link_channel_coefficients(drag, length: float) -> np.ndarray:
 
 def _resistive(length, forward, backward, lateral):
     """Resistive-force theory per unit length: the coefficients of one link."""
-    rotational = lateral * length**3 / 12
+    # numpy's array power, not the scalar one (they differ in the last bit): the coefficients
+    # stay bit-identical to those of a whole chain's lengths cubed at once.
+    rotational = lateral * np.power(np.atleast_1d(length), 3)[0] / 12
     return np.array(
         [
             [length * forward, length * backward],
