@@ -101,11 +101,15 @@ class UndeterminedBodyVelocity(ValueError):
         Number of states solved.
     """
 
-    def __init__(self, indices, total: int):
+    def __init__(self, indices, total: int, checked: int | None = None):
         self.indices, self.total = np.asarray(indices, dtype=int), int(total)
+        checked = self.total if checked is None else int(checked)
+        where = f"{checked} state(s)" if checked == self.total else (
+            f"the first {checked} of {self.total} state(s) solved before stopping"
+        )
         super().__init__(
             f"the dissipation does not determine the body velocity at {self.indices.size} of "
-            f"{self.total} state(s) (first: flat index {self.indices[0]}): some body velocity "
+            f"{where} (first: flat index {self.indices[0]}): some body velocity "
             "(v_x, v_y, omega) dissipates nothing, so the normal matrix "
             "sum_k min(c+, c-) T_k^T T_k is singular; check that the channels' body_map "
             "constrains every body direction (e.g. that lateral channels are present)"
@@ -113,7 +117,7 @@ class UndeterminedBodyVelocity(ValueError):
 
     def shifted(self, offset: int, total: int) -> UndeterminedBodyVelocity:
         """The same error for a block that starts at flat index ``offset`` of ``total`` states."""
-        return UndeterminedBodyVelocity(self.indices + offset, total)
+        return UndeterminedBodyVelocity(self.indices + offset, total, offset + self.total)
 
 
 def _undetermined(m_base):

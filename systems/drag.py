@@ -51,7 +51,8 @@ def link_channel_coefficients(drag, length: float) -> np.ndarray:
     """
     if not isinstance(drag, AbstractLinkDrag):
         raise TypeError(f"drag must be an AbstractLinkDrag, got {type(drag).__name__}")
-    c = np.asarray(drag.channel_coefficients(float(length)), dtype=float)
+    length = float(length)
+    c = np.asarray(drag.channel_coefficients(length), dtype=float)
     if c.shape != (3, 2) or not np.all(np.isfinite(c)) or np.any(c <= 0):
         raise ValueError(
             f"{type(drag).__name__}.channel_coefficients({length!r}) must return finite "

@@ -19,7 +19,7 @@ import numpy as np
 from matplotlib.colors import ListedColormap
 from matplotlib.patches import Patch
 
-from finsler import se2
+from finsler import DragPattern, se2
 from finsler.validation import as_float_array
 
 __all__ = [
@@ -94,11 +94,7 @@ def pattern_label(pattern) -> np.ndarray:
     pattern = np.asarray(pattern)
     if pattern.dtype != bool or pattern.ndim == 0:
         raise TypeError(f"pattern must be a bool array of shape (..., N), got {pattern.dtype}")
-    letters = np.where(pattern, "R", "S")
-    out = letters[..., 0]
-    for k in range(1, pattern.shape[-1]):
-        out = np.char.add(out, letters[..., k])
-    return out
+    return DragPattern(pattern).label
 
 
 def world_link_segments(system, alpha, g=None) -> np.ndarray:
