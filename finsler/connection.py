@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .contract import DissipativeLocomotor
+from .dissipation import ChannelDissipation
 from .pattern import DragPattern, as_pattern_array
 from .validation import as_float_array, as_int
 
@@ -159,6 +160,11 @@ class PiecewiseConnection:
         batch = np.broadcast_shapes(alpha.shape[:-1], pattern.shape[:-1])
         alpha = np.broadcast_to(alpha, batch + (m,)).reshape(-1, m)
         diss = self.system.dissipation(alpha)
+        if not isinstance(diss, ChannelDissipation):
+            raise TypeError(
+                "cone maps are the linear maps of quadratic channels: the system's dissipation "
+                f"must be a ChannelDissipation, got {type(diss).__name__}"
+            )
         pattern = DragPattern(np.broadcast_to(pattern, batch + (asym.size,)))
         a = diss._cone_map(pattern.channel_mask(asym, diss.n_channels))  # [3, m, N]
         return np.moveaxis(a, -1, 0).reshape(batch + (3, m))

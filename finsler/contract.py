@@ -20,14 +20,18 @@ class Locomotor(Protocol):
     """A locomotor as analyses use it (see :class:`finsler.AbstractLocomotor`)."""
 
     @property
-    def shape_dim(self) -> int: ...
+    def shape_dim(self) -> int:
+        """Dimension ``m`` of the shape space."""
 
     @property
-    def homogeneity(self) -> int: ...
+    def homogeneity(self) -> int:
+        """Degree of positive homogeneity of the power in the shape velocity."""
 
-    def body_velocity(self, alpha, alpha_dot): ...
+    def body_velocity(self, alpha, alpha_dot):
+        """Body velocity, ``shape=[..., 3]``."""
 
-    def power(self, alpha, alpha_dot): ...
+    def power(self, alpha, alpha_dot):
+        """Dissipated power, ``shape=[...]``."""
 
 
 @runtime_checkable
@@ -35,10 +39,14 @@ class DissipativeLocomotor(Locomotor, Protocol):
     """A locomotor given by a dissipation (see :class:`finsler.AbstractDissipativeLocomotor`)."""
 
     @property
-    def direction_dependent(self): ...
+    def direction_dependent(self):
+        """Indices of the direction-dependent channels."""
 
-    def dissipation(self, alpha): ...
+    def dissipation(self, alpha):
+        """The dissipation at validated flat shapes ``[N, m]``."""
 
-    def solve(self, alpha, alpha_dot, solver: str = "auto"): ...
+    def solve(self, alpha, alpha_dot, solver: str = "auto"):
+        """Body velocity, rates and power at each state."""
 
-    def pattern(self, alpha, alpha_dot, solver: str = "auto", channels=None): ...
+    def pattern(self, alpha, alpha_dot, solver: str = "auto", channels=None):
+        """True where a channel runs backward, ``shape=[..., n]``."""

@@ -104,8 +104,10 @@ class UndeterminedBodyVelocity(ValueError):
     def __init__(self, indices, total: int, checked: int | None = None):
         self.indices, self.total = np.asarray(indices, dtype=int), int(total)
         checked = self.total if checked is None else int(checked)
-        where = f"{checked} state(s)" if checked == self.total else (
-            f"the first {checked} of {self.total} state(s) solved before stopping"
+        where = (
+            f"{checked} state(s)"
+            if checked == self.total
+            else (f"the first {checked} of {self.total} state(s) solved before stopping")
         )
         super().__init__(
             f"the dissipation does not determine the body velocity at {self.indices.size} of "

@@ -24,7 +24,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .connection import PiecewiseConnection
-from .dissipation import SOLVERS, AbstractDissipation, AbstractDissipationState, UndeterminedBodyVelocity
+from .dissipation import (
+    SOLVERS,
+    AbstractDissipation,
+    AbstractDissipationState,
+    UndeterminedBodyVelocity,
+)
 from .metric import PowerMetric
 from .validation import as_float_array, broadcast_batch, check_choice
 
@@ -105,7 +110,9 @@ def check_locomotor(system, shape_dim: int | None = None):
 
 def _check_channels(channels, n_channels):
     if channels.size and (channels.min() < 0 or channels.max() >= n_channels):
-        raise ValueError(f"channels must be indices in [0, {n_channels - 1}], got {channels.tolist()}")
+        raise ValueError(
+            f"channels must be indices in [0, {n_channels - 1}], got {channels.tolist()}"
+        )
 
 
 @dataclass(frozen=True)

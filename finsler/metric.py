@@ -188,7 +188,9 @@ class PowerMetric(AbstractFinslerMetric):
         a_flat = np.moveaxis(a_s.reshape(-1, 3, m), 0, -1)  # [3, m, N]
         rate_map = np.einsum("kin,ian->kan", t, a_flat) + w  # [K, m, N]
         asym = self.system.direction_dependent
-        pattern = DragPattern(np.broadcast_to(as_pattern_array(pattern, asym.size), batch + (asym.size,)))
+        pattern = DragPattern(
+            np.broadcast_to(as_pattern_array(pattern, asym.size), batch + (asym.size,))
+        )
         c = diss.pattern_coefficients(pattern.channel_mask(asym, diss.n_channels))
         g = np.einsum("kn,kan,kbn->nab", c, rate_map, rate_map)
         return g.reshape(batch + (m, m))

@@ -120,8 +120,12 @@ class DragPattern:
         flat = labels.ravel().tolist()
         n = len(flat[0]) if flat else 0
         if any(len(s) != n or set(s) - set(_LETTERS) for s in flat):
-            raise ValueError(f"label must be strings of equal length made of 'S' and 'R', got {label!r}")
-        bits = np.array([[c == "R" for c in s] for s in flat], dtype=bool).reshape(labels.shape + (n,))
+            raise ValueError(
+                f"label must be strings of equal length made of 'S' and 'R', got {label!r}"
+            )
+        bits = np.array([[c == "R" for c in s] for s in flat], dtype=bool).reshape(
+            labels.shape + (n,)
+        )
         return cls(bits)
 
     # ------------------------------------------------------------------ views
@@ -139,7 +143,9 @@ class DragPattern:
     def code(self) -> np.ndarray:
         """Integer code of each pattern, ``shape=[...]`` (bit ``j``: channel ``j`` backward)."""
         if self.n_channels > _MAX_CODE_CHANNELS:
-            raise ValueError(f"codes need at most {_MAX_CODE_CHANNELS} channels, got {self.n_channels}")
+            raise ValueError(
+                f"codes need at most {_MAX_CODE_CHANNELS} channels, got {self.n_channels}"
+            )
         return np.sum(self.backward * (np.int64(1) << np.arange(self.n_channels)), axis=-1)
 
     @property

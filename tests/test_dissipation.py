@@ -89,7 +89,8 @@ def test_cone_map_reproduces_the_minimiser_on_its_pattern():
     rng = np.random.default_rng(3)
     diss, ad = random_problem(rng, 6, 3)
     res = diss.minimize(ad)
-    a_s = diss.cone_map(res.rates < 0)  # [3, m, n]
+    with pytest.warns(DeprecationWarning, match="connection.cone_map"):  # old name still works
+        a_s = diss.cone_map(res.rates < 0)  # [3, m, n]
     np.testing.assert_allclose(np.einsum("imn,mn->in", a_s, ad), res.body_velocity, atol=1e-11)
 
 

@@ -10,9 +10,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
+from independent_kinematics import link_jacobians
+from readme_examples import readme_example
 
 from finsler.testing import check_system
-from independent_kinematics import link_jacobians
 from systems import AbstractLinkDrag, LinkChain, ScaledDrag, ViscousDrag
 
 
@@ -126,5 +127,12 @@ def test_a_model_breaking_the_contract_is_refused_at_construction(value):
 
 
 def test_a_chain_too_long_for_its_frame_maps_is_refused_with_the_estimate():
-    with pytest.raises(ValueError, match=r"link_lengths: a chain of 9000 links needs about 1236 MiB"):
+    with pytest.raises(
+        ValueError, match=r"link_lengths: a chain of 9000 links needs about 1236 MiB"
+    ):
         LinkChain(np.full(9000, 1e-3), ScaledDrag())
+
+
+def test_readme_drag_model_example_runs():
+    """The README's drag model (its own assert: it equals the equivalent ScaledDrag chain)."""
+    exec(readme_example("drag model"), {})

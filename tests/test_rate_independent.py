@@ -58,7 +58,9 @@ class EuclideanDissipation(AbstractDissipation):
         return np.sqrt(np.sum(r**2, axis=0))
 
     def at(self, shape_velocity):
-        return EuclideanState(self.body_map, np.einsum("kan,an->kn", self.shape_map, shape_velocity))
+        return EuclideanState(
+            self.body_map, np.einsum("kan,an->kn", self.shape_map, shape_velocity)
+        )
 
 
 class Slider(AbstractDissipativeLocomotor):

@@ -39,7 +39,12 @@ class SometimesSlippery(AbstractDissipativeLocomotor):
         half = (1.0 + alpha[:, 0]) / 2
         one, zero, grip = np.ones(n), np.zeros(n), alpha[:, 0]
         body_map = np.array(
-            [[one, zero, zero], [one, zero, zero], [zero, grip, -half * grip], [zero, grip, half * grip]]
+            [
+                [one, zero, zero],
+                [one, zero, zero],
+                [zero, grip, -half * grip],
+                [zero, grip, half * grip],
+            ]
         )
         shape_map = np.array([[-0.5 * one], [0.5 * one], [zero], [zero]])
         forward, backward = np.array([1.0, 1.0, 2.0, 2.0]), np.array([4.0, 4.0, 2.0, 2.0])
@@ -65,7 +70,9 @@ def test_count_and_first_index_across_solver_blocks():
         SometimesSlippery().power(alpha, np.ones((n, 1)))
     assert info.value.indices.tolist() == [5]
     alpha[5] = 0.3
-    with pytest.raises(UndeterminedBodyVelocity, match=rf"at 1 of {n} state\(s\) \(first: flat index {CHUNK + 7}\)"):
+    with pytest.raises(
+        UndeterminedBodyVelocity, match=rf"at 1 of {n} state\(s\) \(first: flat index {CHUNK + 7}\)"
+    ):
         SometimesSlippery().solve(alpha, np.ones((n, 1)))
     assert np.all(np.isfinite(SometimesSlippery().power(np.full((4, 1), 0.3), np.ones((4, 1)))))
 
