@@ -191,15 +191,14 @@ class AbstractDissipativeLocomotor(AbstractLocomotor):
         m = self.shape_dim
         alpha, alpha_dot = alpha.reshape(-1, m), alpha_dot.reshape(-1, m)
         n = alpha.shape[0]
-        exponent = np.frexp(np.max(np.abs(alpha_dot), axis=1, initial=0.0))[1]
-        unit = np.ldexp(alpha_dot, -exponent[:, None])
         degree = self.homogeneity
         out = {}
         for start in range(0, max(n, 1), CHUNK):
             block = slice(start, start + CHUNK)
-            e = exponent[block]
+            e = np.frexp(np.max(np.abs(alpha_dot[block]), axis=1, initial=0.0))[1]
+            unit = np.ldexp(alpha_dot[block], -e[:, None])
             try:
-                state = self.channel_state(alpha[block], unit[block])
+                state = self.channel_state(alpha[block], unit)
                 if outputs == ("body_velocity",):
                     parts = {"body_velocity": np.ldexp(state.body_velocity(solver), e).T}
                 else:

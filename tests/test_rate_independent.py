@@ -100,3 +100,16 @@ def test_norm_is_the_power_and_both_are_the_least_squares_residual():
     np.testing.assert_allclose(SYSTEM.power(alpha, v), expected, rtol=1e-12)
     np.testing.assert_allclose(SYSTEM.metric.norm(alpha, v), expected, rtol=1e-12)  # F = P
     np.testing.assert_allclose(SYSTEM.power(alpha, 3.0 * v), 3.0 * np.array(expected), rtol=1e-12)
+
+
+class WrongDegree(Slider):
+    """Claims quadratic power while its dissipation is 1-homogeneous."""
+
+    homogeneity = 2
+
+
+def test_a_wrong_homogeneity_claim_is_caught():
+    report = check_system(WrongDegree(), n_states=6, raise_on_failure=False)
+    failed = {r.name: r.message for r in report.failures}
+    assert "power must be positively 2-homogeneous" in failed["physics"]
+    assert "dissipation homogeneity 1 differs from the system's 2" in failed["dissipation_layout"]

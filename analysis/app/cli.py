@@ -158,6 +158,7 @@ def _connection_1d(system, axis, args):
 
 def _connection_fan(system, args):
     from analysis.motility import connection_fan
+    from finsler import DragPattern
 
     at = np.zeros(2) if args.at is None else np.asarray(args.at, dtype=float)
     if at.shape != (2,):
@@ -165,7 +166,7 @@ def _connection_fan(system, args):
     fan = connection_fan(system, at)
     print(f"connection fan at alpha = {_vector(at)}: {len(fan.sectors)} cone(s)")
     for s in fan.sectors:
-        pattern = "".join("R" if b else "S" for b in s.pattern)
+        pattern = str(DragPattern(s.pattern).label)
         print(
             f"  {np.degrees(s.start):8.3f} deg to {np.degrees(s.stop):8.3f} deg  "
             f"pattern {pattern or '-':6s} A_s = {np.array2string(s.linear_map, precision=5)}".replace(
