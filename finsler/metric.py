@@ -164,9 +164,18 @@ class PowerMetric(AbstractFinslerMetric):
         v = as_float_array(v, "v", trailing=self.dim)
         exponent = np.frexp(np.max(np.abs(v), axis=-1, initial=0.0))[1]
         unit = np.ldexp(v, -exponent[..., None])
-        p = self.system.power(alpha, unit)
+        return np.ldexp(self.norm_of_power(self.system.power(alpha, unit)), exponent)
+
+    def norm_of_power(self, power):
+        r""":math:`F = P^{1/d}` from an already computed power (``shape=[...]``, no solve).
+
+        For results that carry the power (e.g. :class:`~finsler.SolvedState`); exactly
+        ``sqrt`` for ``d = 2``. Unlike :meth:`norm`, it inherits the power's under- and
+        overflow.
+        """
         degree = self.system.homogeneity
-        return np.ldexp(np.sqrt(p) if degree == 2 else p ** (1.0 / degree), exponent)
+        power = np.asarray(power, dtype=float)
+        return np.sqrt(power) if degree == 2 else power ** (1.0 / degree)
 
     def cone_tensor(self, alpha, pattern):
         r"""Exact tensor :math:`G_s` with :math:`F^2 = v^\top G_s v` on the cone of ``pattern``.

@@ -60,7 +60,7 @@ def as_pattern_array(pattern, n_channels: int | None = None, name: str = "patter
     return pattern
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class DragPattern:
     """Which direction-dependent channels run backward, at a batch of states.
 
@@ -82,6 +82,16 @@ class DragPattern:
         arr = as_pattern_array(self.backward, name="backward").copy()
         arr.setflags(write=False)
         object.__setattr__(self, "backward", arr)
+
+    def __eq__(self, other):
+        if not isinstance(other, DragPattern):
+            return NotImplemented
+        return self.backward.shape == other.backward.shape and bool(
+            np.array_equal(self.backward, other.backward)
+        )
+
+    def __hash__(self):
+        return hash((self.backward.shape, self.backward.tobytes()))
 
     # ------------------------------------------------------------------ constructors
     @classmethod

@@ -41,6 +41,13 @@ def test_code_bools_and_labels_round_trip(n, data):
     np.testing.assert_array_equal(back.backward, p.backward)
 
 
+def test_patterns_compare_by_value():
+    a, b = DragPattern.from_label(["SR", "RR"]), DragPattern([[False, True], [True, True]])
+    assert a == b and hash(a) == hash(b) and len({a, b}) == 1
+    assert a != DragPattern.from_label(["SR", "RS"]) and a != DragPattern.from_label("SR")
+    assert not a.backward.flags.writeable  # frozen all the way down
+
+
 def test_pattern_label_delegates_to_the_type():
     pats = np.array([[False, True], [True, True]])
     np.testing.assert_array_equal(pattern_label(pats), DragPattern(pats).label)

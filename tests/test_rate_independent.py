@@ -99,6 +99,9 @@ def test_norm_is_the_power_and_both_are_the_least_squares_residual():
         expected.append(np.sqrt(residual[0]))
     np.testing.assert_allclose(SYSTEM.power(alpha, v), expected, rtol=1e-12)
     np.testing.assert_allclose(SYSTEM.metric.norm(alpha, v), expected, rtol=1e-12)  # F = P
+    np.testing.assert_array_equal(
+        SYSTEM.metric.norm_of_power(SYSTEM.power(alpha, v)), SYSTEM.power(alpha, v)
+    )
     np.testing.assert_allclose(SYSTEM.power(alpha, 3.0 * v), 3.0 * np.array(expected), rtol=1e-12)
 
 
