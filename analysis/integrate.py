@@ -79,7 +79,7 @@ class _Switching:
         m = system.shape_dim
         self.dissipative = isinstance(system, AbstractDissipativeLocomotor)
         if self.dissipative:
-            self.asym = system.dissipation(np.zeros((1, m))).asymmetric
+            self.asym = system.direction_dependent
         else:
             self.asym = np.zeros(0, dtype=int)
         self.with_rate = m == 1
@@ -107,10 +107,9 @@ class _Switching:
         alpha, alpha_dot = self.gait.state(t)
         rates = np.zeros((t.size, 0))
         if self.asym.size:
-            diss = self.system.dissipation(alpha)
-            a = diss.cone_map(diss.backward_mask(pattern[:, : self.asym.size]))  # [3, m, N]
-            xi = np.einsum("imn,nm->in", a, alpha_dot)
-            rates = diss.rates(xi, alpha_dot.T).T
+            a = self.system.connection.cone_map(alpha, pattern[:, : self.asym.size])
+            xi = np.einsum("nim,nm->in", a, alpha_dot)
+            rates = self.system.dissipation(alpha).rates(xi, alpha_dot.T).T
         return self.from_solution(rates, alpha_dot)
 
 
@@ -183,6 +182,11 @@ def _dips(t, signed, pattern, piece, min_width):
     """
     if t.size < 3 or signed.shape[1] == 0:
         return np.zeros(0)
+    # Exact power-of-two rescaling of times and values to about 1: no overflow in the
+    # divided differences at extreme periods, no change of a single bit otherwise.
+    e_t = np.frexp(np.max(np.abs(t)))[1]
+    e_y = np.frexp(np.max(np.abs(signed), axis=0))[1]
+    t, signed, min_width = np.ldexp(t, -e_t), np.ldexp(signed, -e_y), np.ldexp(min_width, -e_t)
     t0, t1, t2 = t[:-2, None], t[1:-1, None], t[2:, None]
     y0, y1, y2 = signed[:-2], signed[1:-1], signed[2:]
     same = (
@@ -203,7 +207,8 @@ def _dips(t, signed, pattern, piece, min_width):
         return np.zeros(0)
     where = np.where(risky[run], vertex[run], np.nan)
     first = np.nanmin(where, axis=1)
-    return np.concatenate([first, 0.5 * (t[:-2] + t[1:-1])[run], 0.5 * (t[1:-1] + t[2:])[run]])
+    new = np.concatenate([first, 0.5 * (t[:-2] + t[1:-1])[run], 0.5 * (t[1:-1] + t[2:])[run]])
+    return np.ldexp(new, e_t)
 
 
 def _segments(sw, gait, n_grid, extra_samples=()):
@@ -460,7 +465,8 @@ def solve_gait(
                 break
             g = se2.product(se2.exp(_magnus(xi, h)))
             weights = h[:, None] * _WEIGHTS
-            scale = float(np.sum(weights * np.linalg.norm(xi, axis=-1)))
+            e = np.frexp(np.max(np.abs(xi), initial=0.0))[1]  # exact rescaling: no overflow
+            scale = float(np.sum(weights * np.ldexp(np.linalg.norm(np.ldexp(xi, -e), axis=-1), e)))
             if previous is not None:
                 diff = float(np.max(np.abs(g - previous)))
                 err = _error_estimate(diff, previous_diff)
@@ -570,7 +576,7 @@ def trajectory(system, gait, n_samples=401, rtol=1e-10, *, atol=_ATOL) -> Trajec
     if isinstance(system, AbstractDissipativeLocomotor):
         state = system.solve(alpha, alpha_dot)
         xi, power = state.body_velocity, state.power
-        pattern = state.rates[:, _Switching(system, gait).asym] < 0
+        pattern = state.rates[:, system.direction_dependent] < 0
     else:
         xi, power = system.body_velocity(alpha, alpha_dot), system.power(alpha, alpha_dot)
         pattern = np.zeros((n_samples, 0), dtype=bool)
