@@ -77,22 +77,20 @@ def _unit(angles):
     return np.stack([np.cos(angles), np.sin(angles)], axis=-1)
 
 
-def fan_grid(system, alpha, resolution: int = 256) -> FanGrid:
-    """Fans of cones of a 2-D dissipative system at many shapes at once.
+def fan_grid(system, alpha, resolution=None) -> FanGrid:
+    """Exact fans of cones of a 2-D dissipative system at many shapes at once.
 
-    :meth:`finsler.PiecewiseConnection.fan_grid` after a check of ``system``.
-
-    Directions are sampled at ``resolution`` angles per shape; each interval where the pattern
-    changes is bisected (all shapes together) to rounding. Sectors narrower than
-    ``2π / resolution``, or two boundaries inside one sampling interval, can be missed.
+    :meth:`finsler.PiecewiseConnection.fan_grid` after a check of ``system``: the sector
+    boundaries are computed in closed form from the channel rates, which are linear on
+    each cone (docs/fans.md), not sampled.
 
     Parameters
     ----------
     system : AbstractDissipativeLocomotor
         With ``shape_dim == 2``.
     alpha : array_like, shape=[..., 2]
-    resolution : int
-        Number of sampled directions, >= 8.
+    resolution : int, optional
+        Deprecated and ignored (it was the number of sampled directions); warns when given.
 
     Returns
     -------
@@ -221,7 +219,7 @@ def _axis(values, name):
 
 
 def height_functions(
-    system, alpha1, alpha2, resolution: int = 256, n_directions: int = 64
+    system, alpha1, alpha2, resolution=None, n_directions: int = 64
 ) -> HeightFunctions:
     r"""Height functions of a 2-D dissipative system on the grid ``alpha1 × alpha2``.
 
@@ -231,8 +229,8 @@ def height_functions(
         With ``shape_dim == 2``.
     alpha1, alpha2 : array_like, shape=[n1], [n2]
         Strictly increasing grid axes (at least 3 points each; need not be uniform).
-    resolution : int
-        Directions sampled per shape to locate the fan's boundaries (see :func:`fan_grid`).
+    resolution : int, optional
+        Deprecated and ignored (the fans are exact, see :func:`fan_grid`); warns when given.
     n_directions : int
         Directions :math:`\phi_k = 2\pi k / n` at which the line density is tabulated, >= 4.
 

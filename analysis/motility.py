@@ -54,21 +54,21 @@ def motility_difference(system, alpha):
     return plus - minus
 
 
-def connection_fan(system, alpha, resolution: int = 2048) -> ConeFan:
-    r"""The fan of cones at one shape of a 2-D shape space.
+def connection_fan(system, alpha, resolution=None) -> ConeFan:
+    r"""The exact fan of cones at one shape of a 2-D shape space.
 
     Each :class:`~finsler.Sector` gives its bounding angles in the
     :math:`(\dot\alpha_1, \dot\alpha_2)` plane, its drag pattern and its linear map
-    :math:`A_s` (``shape=[3, 2]``). Boundaries are located to rounding; sectors narrower than
-    ``2π / resolution`` can be missed.
+    :math:`A_s` (``shape=[3, 2]``). The boundaries are computed in closed form from the
+    channel rates, which are linear on each cone (docs/fans.md), so no sector is missed.
 
     Parameters
     ----------
     system : AbstractDissipativeLocomotor
         With ``shape_dim == 2``.
     alpha : array_like, shape=[2]
-    resolution : int
-        Number of directions sampled before bisection (>= 8).
+    resolution : int, optional
+        Deprecated and ignored (it was the number of sampled directions); warns when given.
     """
     check_locomotor(system, shape_dim=2)
     if not isinstance(system, AbstractDissipativeLocomotor):

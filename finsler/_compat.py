@@ -23,3 +23,11 @@ def moved_name(old: str, name: str, new: str):
         f"{old}.{name} has moved to {new}.{name}; import it from there", DeprecationWarning, 3
     )
     return getattr(importlib.import_module(new), name)
+
+
+def ignored_argument(name: str, why: str, stacklevel: int = 3) -> None:
+    """Warn that argument ``name`` no longer has an effect; call it where it is accepted.
+
+    ``stacklevel`` counts from this function (3: the caller of the function that calls it).
+    """
+    warnings.warn(f"{name} has no effect ({why}); stop passing it", DeprecationWarning, stacklevel)

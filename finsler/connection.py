@@ -16,12 +16,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._compat import ignored_argument
 from .validation import as_float_array, as_int
 
-# Bisection steps on each boundary bracket of width 2π/resolution: both end far below
-# 1e-14 rad (one shape at the finer default resolution, grids at the cheaper one).
-_FAN_BISECTIONS = 60
-_GRID_BISECTIONS = 48
+# Angular tolerance of the walk (radians): a channel whose zero is within it of a boundary
+# crosses there, and a rate within it (as an angle, i.e. relative to the rate's size) of zero
+# counts as zero. Rounding of a cone's rates is ~1e-15 of their size; sectors narrower than
+# this are below any physical resolution (two such boundaries are one crossing).
+_ANGLE_TOL = 1e-11
+# A channel's rate on a cone is identically zero when its row of R_s is below this fraction
+# of the shape's rate scale.
+_NULL_TOL = 1e-12
+# Hard cap on sectors per fan (each pattern's cone is one arc, so a fan has at most
+# 2**n_asym sectors; the cap only bounds a walk that could not close).
+_MAX_SECTORS = 4096
+_START_ANGLE = 0.0
 
 __all__ = ["ConeFan", "FanGrid", "PiecewiseConnection", "Sector"]
 
@@ -178,24 +187,24 @@ class PiecewiseConnection:
         tau = as_float_array(tau, "tau", trailing=self.system.shape_dim)
         return 0.5 * (self(alpha, tau) + self(alpha, -tau))
 
-    def fan(self, alpha, resolution: int = 2048) -> ConeFan:
-        """The fan of cones at one shape of a 2-D shape space.
+    def fan(self, alpha, resolution=None) -> ConeFan:
+        """The exact fan of cones at one shape of a 2-D shape space.
 
-        Directions are sampled at ``resolution`` angles to find where the pattern
-        changes; each boundary is then located by bisection to rounding. Sectors
-        narrower than ``2π / resolution`` can be missed.
+        The boundaries are computed, not sampled (algorithm: :meth:`fan_grid`, docs/fans.md).
 
         Parameters
         ----------
         alpha : array_like, shape=[2]
-        resolution : int
-            Number of sampled directions, >= 8.
+        resolution : int, optional
+            Deprecated and ignored (it was the number of sampled directions); still validated
+            (an int >= 8) and warns when given.
         """
         self._check_planar()
+        _ignored_resolution(resolution)
         alpha = as_float_array(alpha, "alpha", trailing=2)
         if alpha.ndim != 1:
             raise ValueError(f"alpha must be one shape of shape (2,), got {alpha.shape}")
-        grid = self._fans(alpha[None], as_int(resolution, "resolution", 8), _FAN_BISECTIONS)
+        grid = self._fans(alpha[None])
         b = grid.boundaries[0]
         sectors = tuple(
             Sector(float(b[i]), float(b[i + 1]), grid.patterns[0, i], grid.linear_maps[0, i])
@@ -203,27 +212,48 @@ class PiecewiseConnection:
         )
         return ConeFan(alpha, sectors)
 
-    def fan_grid(self, alpha, resolution: int = 256) -> FanGrid:
-        """Fans of cones of a 2-D shape space at many shapes at once.
+    def fan_grid(self, alpha, resolution=None) -> FanGrid:
+        r"""The exact fans of cones of a 2-D shape space at many shapes at once.
 
-        Directions are sampled at ``resolution`` angles per shape; each interval where the
-        pattern changes is bisected (all shapes together) to rounding. Sectors narrower than
-        ``2π / resolution``, or two boundaries inside one sampling interval, can be missed.
+        On the cone of a sign pattern ``s`` the body velocity is :math:`A_s\dot\alpha`, so the
+        channel rates are exactly linear in the direction, :math:`r = R_s\dot\alpha` with
+        :math:`R_s = T A_s + W` (docs/math.md §3), and the cone is the intersection of the
+        half-planes where each asymmetric rate has the sign ``s`` gives it. The fan is
+        walked around the circle, all shapes together:
+
+        1. the pattern of the start direction :math:`\phi = 0` comes from the exact solver;
+        2. a cone ends where the first of its rates :math:`\pm R_{s,j}\cdot e_\phi` turns
+           negative: at :math:`\theta_j + \pi/2` with :math:`\theta_j` the angle of the
+           signed row (closed form, ``arctan2``); channels within ``1e-11`` rad of the first
+           such zero cross together;
+        3. the next cone's pattern flips the crossing channels; it is accepted when it is
+           self-consistent just past the boundary (every rate positive there, or zero there
+           and increasing). Otherwise (several channels at zero at once) every subset of the
+           channels at zero is tried and the self-consistent one kept: exactly one is, by
+           uniqueness of the minimiser;
+        4. steps 2-3 repeat until the walk returns to the start direction's cone.
+
+        Boundaries are exact to rounding (~1e-15 rad; sectors narrower than ``1e-11`` rad are
+        merged into one crossing) and each map is the cone map of its sector's pattern. A
+        channel whose rate is identically zero on a cone (its bit does not change the map) is
+        reported forward there. Every cone is one arc, so a fan has at most ``2**n_asym``
+        sectors; a walk that does not close raises :class:`RuntimeError`.
 
         Parameters
         ----------
         alpha : array_like, shape=[..., 2]
-        resolution : int
-            Number of sampled directions, >= 8.
+        resolution : int, optional
+            Deprecated and ignored (it was the number of sampled directions); still validated
+            (an int >= 8) and warns when given.
 
         Returns
         -------
         FanGrid
         """
         self._check_planar()
-        resolution = as_int(resolution, "resolution", 8)
+        _ignored_resolution(resolution)
         alpha = as_float_array(alpha, "alpha", trailing=2)
-        return self._fans(alpha, resolution, _GRID_BISECTIONS)
+        return self._fans(alpha)
 
     def _check_planar(self):
         if self.system.shape_dim != 2:
@@ -231,44 +261,189 @@ class PiecewiseConnection:
                 f"system must have a 2-D shape space for cone fans, got m={self.system.shape_dim}"
             )
 
-    def _fans(self, alpha, resolution, bisections):
-        """The fans at validated shapes ``alpha`` (``shape=[..., 2]``)."""
-        batch = alpha.shape[:-1]
+    def _fans(self, alpha):
+        """The exact fans at validated shapes ``alpha`` (``shape=[..., 2]``)."""
         flat = alpha.reshape(-1, 2)
-        n = flat.shape[0]
-        step = 2 * np.pi / resolution
-        angles = np.arange(resolution) * step
-        pats = self.pattern(flat[:, None, :], _unit(angles)[None])  # [n, R, n_asym]
-        change = np.any(pats != np.roll(pats, -1, axis=1), axis=-1)  # between sample j and j+1
-        point, j = np.nonzero(change)
-        lo, hi = angles[j], angles[j] + step
-        left = pats[point, j]
-        for _ in range(bisections if point.size else 0):  # all boundaries at once
-            mid = 0.5 * (lo + hi)
-            same = np.all(self.pattern(flat[point], _unit(mid)) == left, axis=-1)
-            lo, hi = np.where(same, mid, lo), np.where(same, hi, mid)
-        counts = np.bincount(point, minlength=n)
-        n_sectors = np.maximum(counts, 1)
-        s_max = int(n_sectors.max(initial=1))
-        # Slot k of a shape holds its k-th boundary (sorted, since j is sorted within a shape).
-        slot = np.arange(point.size) - np.concatenate([[0], np.cumsum(counts)[:-1]])[point]
-        start = np.zeros(n)
-        start[counts > 0] = 0.5 * (lo + hi)[slot == 0]
-        bounds = np.repeat((start + 2 * np.pi)[:, None], s_max + 1, axis=1)
-        bounds[point, slot] = 0.5 * (lo + hi)
-        bounds[counts == 0, 0] = 0.0
-        sector_pats = np.repeat(pats[:, :1], s_max, axis=1)  # constant fans: the only pattern
-        sector_pats[point, slot] = pats[point, (j + 1) % resolution]
-        last = np.maximum(counts - 1, 0)
-        pad = np.arange(s_max)[None, :] > last[:, None]
-        sector_pats = np.where(
-            pad[..., None], sector_pats[np.arange(n), last][:, None], sector_pats
+        diss = self.system.dissipation(flat)
+        t, w = diss.flat_maps()  # [K, 3, N], [K, 2, N]
+        asym = diss.asymmetric
+        walk = _FanWalk(
+            connection=self,
+            alpha=flat,
+            ta=np.moveaxis(t[asym], -1, 0),
+            wa=np.moveaxis(w[asym], -1, 0),
+            scale=np.max(np.linalg.norm(w, axis=1), axis=0, initial=0.0),
         )
-        maps = self.cone_map(flat[:, None, :], sector_pats)  # [n, S, 3, 2]
+        grid = walk.fans()
+        batch = alpha.shape[:-1]
         return FanGrid(
             alpha=alpha,
-            boundaries=bounds.reshape(batch + (s_max + 1,)),
-            patterns=sector_pats.reshape(batch + sector_pats.shape[1:]),
-            linear_maps=maps.reshape(batch + maps.shape[1:]),
-            n_sectors=n_sectors.reshape(batch),
+            boundaries=grid.boundaries.reshape(batch + grid.boundaries.shape[1:]),
+            patterns=grid.patterns.reshape(batch + grid.patterns.shape[1:]),
+            linear_maps=grid.linear_maps.reshape(batch + grid.linear_maps.shape[1:]),
+            n_sectors=grid.n_sectors.reshape(batch),
         )
+
+
+def _ignored_resolution(resolution):
+    """Validate the deprecated ``resolution`` of the fans, and warn that it has no effect."""
+    if resolution is not None:
+        as_int(resolution, "resolution", 8)
+        ignored_argument(
+            "resolution", "cone fans are exact: their boundaries are computed, not sampled", 4
+        )
+
+
+def _exits(u, null, phi):
+    r"""Angle from ``phi`` to where each rate leaves its sign, ``shape=[n, n_asym]``.
+
+    ``u`` (``[n, n_asym, 2]``) are the unit rows of the signed rates, so the rate along
+    :math:`e_\phi` is proportional to :math:`\cos(\phi - \theta)`: non-negative on
+    :math:`[\theta - \pi/2, \theta + \pi/2]`, leaving at :math:`\theta + \pi/2`.
+    Identically zero rates (``null``) never leave (``inf``).
+    """
+    theta = np.arctan2(u[..., 1], u[..., 0])
+    d = np.mod(theta + 0.5 * np.pi - phi[:, None], 2 * np.pi)
+    d = np.where(d > 1.5 * np.pi, d - 2 * np.pi, d)  # leaving at phi, rounded to just before
+    return np.where(null, np.inf, d)
+
+
+def _margin(u, null, phi):
+    r"""Self-consistency of patterns just past ``phi``, ``shape=[n]``: > 0 iff consistent.
+
+    Per channel: its signed rate at :math:`e_\phi` (as an angle), or, where that is zero
+    to ``_ANGLE_TOL``, its slope :math:`u\cdot e_\phi^\perp = \pm 1`; the minimum over channels.
+    """
+    e = _unit(phi)[:, None, :]
+    value = np.sum(u * e, axis=-1)
+    slope = u[..., 1] * e[..., 0] - u[..., 0] * e[..., 1]
+    score = np.where(np.abs(value) > _ANGLE_TOL, value, slope)
+    return np.min(np.where(null, 1.0, score), axis=-1, initial=1.0)
+
+
+@dataclass(frozen=True)
+class _FanWalk:
+    """The asymmetric channels of a flat batch of shapes, and the exact walk around their fans.
+
+    Attributes
+    ----------
+    connection : PiecewiseConnection
+    alpha : ndarray, shape=[N, 2]
+    ta, wa : ndarray, shape=[N, n_asym, 3], [N, n_asym, 2]
+        Rows of :math:`T` and :math:`W` of the asymmetric channels.
+    scale : ndarray, shape=[N]
+        Largest row norm of :math:`W`: the rate scale below which a rate is zero.
+    """
+
+    connection: PiecewiseConnection
+    alpha: np.ndarray
+    ta: np.ndarray
+    wa: np.ndarray
+    scale: np.ndarray
+
+    def evaluate(self, idx, pattern):
+        """Cone maps and signed unit rate rows of ``pattern`` (``[n, n_asym]``) at shapes ``idx``.
+
+        Returns ``(pattern, maps [n, 3, 2], u [n, n_asym, 2], null [n, n_asym])``; the
+        pattern comes back with its null channels (rate identically zero on the cone) forward:
+        their coefficient multiplies a zero rate, so the map does not depend on it.
+        """
+        maps = self.connection.cone_map(self.alpha[idx], pattern)
+        rows = np.einsum("nji,nia->nja", self.ta[idx], maps) + self.wa[idx]
+        rows = rows * np.where(pattern, -1.0, 1.0)[..., None]
+        size = np.linalg.norm(rows, axis=-1)
+        null = size <= _NULL_TOL * self.scale[idx, None]
+        u = np.where(null[..., None], 0.0, rows / np.where(null, 1.0, size)[..., None])
+        return pattern & ~null, maps, u, null
+
+    def successor(self, idx, phi, pattern, crossing, at_zero):
+        """The cone that starts at boundary ``phi``, where ``pattern``'s cone ends.
+
+        ``crossing`` (bool ``[n, n_asym]``) are the channels whose rates change sign at
+        ``phi``; ``at_zero`` all channels with zero rate there. Returns :meth:`evaluate` of
+        the next pattern.
+        """
+        nxt, maps, u, null = self.evaluate(idx, pattern ^ crossing)
+        for i in np.flatnonzero(_margin(u, null, phi) <= 0):
+            # Several rates vanish together: the next pattern differs from this one only
+            # where rates are zero (the others keep their sign); try every such subset.
+            zero = np.flatnonzero(at_zero[i])
+            codes = np.arange(2**zero.size)
+            trial = np.repeat(pattern[i][None], codes.size, axis=0)
+            trial[:, zero] ^= ((codes[:, None] >> np.arange(zero.size)) & 1).astype(bool)
+            t_pat, t_maps, t_u, t_null = self.evaluate(np.full(codes.size, idx[i]), trial)
+            margin = _margin(t_u, t_null, np.full(codes.size, phi[i]))
+            best = int(np.argmax(margin))
+            if margin[best] <= 0:
+                raise RuntimeError(
+                    f"cone fan: no drag pattern is self-consistent past the boundary "
+                    f"{phi[i]:.17g} rad at alpha={self.alpha[idx[i]].tolist()}"
+                )
+            nxt[i], maps[i], u[i], null[i] = t_pat[best], t_maps[best], t_u[best], t_null[best]
+        return nxt, maps, u, null
+
+    def fans(self) -> FanGrid:
+        """Walk every fan (see :meth:`PiecewiseConnection.fan_grid`); flat batch ``[N]``."""
+        n, n_asym = self.alpha.shape[0], self.ta.shape[1]
+        idx = np.arange(n)
+        phi = np.full(n, _START_ANGLE)
+        first, first_map, u, null = self.evaluate(
+            idx, self.connection.pattern(self.alpha, _unit(phi))
+        )
+        exits = _exits(u, null, phi)
+        step = np.min(exits, axis=-1, initial=np.inf)
+        # Where no rate ever changes sign (no asymmetric channel, or all rates identically
+        # zero) the fan is one sector; elsewhere the walk starts where the first cone ends.
+        walking = np.isfinite(step)
+        records = []  # per sector number: (shapes, start, pattern, map)
+        close = np.full(n, _START_ANGLE + 2 * np.pi)
+        close[walking] += step[walking]
+        idx, phi, pattern = idx[walking], phi[walking] + step[walking], first[walking]
+        u, null, exits, step = u[walking], null[walking], exits[walking], step[walking]
+        max_sectors = min(2**n_asym, _MAX_SECTORS)
+        for _ in range(max_sectors if idx.size else 0):
+            crossing = exits <= step[:, None] + _ANGLE_TOL
+            value = np.sum(u * _unit(phi)[:, None, :], axis=-1)
+            at_zero = crossing | null | (np.abs(value) <= _ANGLE_TOL)
+            pattern, maps, u, null = self.successor(idx, phi, pattern, crossing, at_zero)
+            records.append((idx, phi, pattern, maps))
+            exits = _exits(u, null, phi)
+            step = np.min(exits, axis=-1, initial=np.inf)
+            stop = phi + step
+            closed = np.all(pattern == first[idx], axis=-1)
+            lost = (stop > close[idx] + _ANGLE_TOL) | (closed & (stop < close[idx] - _ANGLE_TOL))
+            if np.any(lost):
+                bad = idx[np.argmax(lost)]
+                raise RuntimeError(
+                    f"cone fan: the walk around alpha={self.alpha[bad].tolist()} did not return "
+                    "to its start cone"
+                )
+            keep = ~closed
+            idx, phi, pattern, u, null = idx[keep], stop[keep], pattern[keep], u[keep], null[keep]
+            exits, step = exits[keep], step[keep]
+            if not idx.size:
+                break
+        if idx.size:
+            raise RuntimeError(
+                f"cone fan: the walk around alpha={self.alpha[idx[0]].tolist()} passed "
+                f"{max_sectors} sectors (at most 2**n_asym) without closing"
+            )
+        return self._assemble(first, first_map, close, records)
+
+    def _assemble(self, first, first_map, close, records):
+        """Pack the walked sectors into a flat :class:`FanGrid`, padding to the longest fan."""
+        n = first.shape[0]
+        n_sectors = np.ones(n, dtype=int)
+        for k, (shapes, *_) in enumerate(records):
+            n_sectors[shapes] = k + 1
+        s_max = int(n_sectors.max(initial=1))
+        bounds = np.repeat(close[:, None], s_max + 1, axis=1)
+        bounds[n_sectors == 1, 0] = _START_ANGLE
+        patterns = np.repeat(first[:, None], s_max, axis=1)
+        maps = np.repeat(first_map[:, None], s_max, axis=1)
+        for k, (shapes, start, pattern, sector_map) in enumerate(records):
+            bounds[shapes, k] = start
+            # Writing every later slot too leaves the padding with the last sector's values.
+            patterns[shapes, k:] = pattern[:, None]
+            maps[shapes, k:] = sector_map[:, None]
+        return FanGrid(self.alpha, bounds, patterns, maps, n_sectors)

@@ -187,7 +187,12 @@ ENTRY_POINTS = [
     ("connection.odd", "tau", lambda v: S3.connection.odd([0.1, 0.1], v), _bad_array(2)),
     ("connection.even", "tau", lambda v: S3.connection.even([0.1, 0.1], v), _bad_array(2)),
     ("connection.fan", "alpha", lambda v: S3.connection.fan(v), _bad_array(2)),
-    ("connection.fan", "resolution", lambda v: S3.connection.fan([0.1, 0.1], v), BAD_POSITIVE),
+    (
+        "connection.fan",
+        "resolution",
+        lambda v: S3.connection.fan([0.1, 0.1], v),
+        BAD_POSITIVE.filter(lambda v: v is not None),  # None: the default (deprecated argument)
+    ),
     ("se2.exp", "xi", se2.exp, _bad_array(3)),
     ("se2.log", "g", se2.log, _bad_array(3)),
     ("se2.compose", "g1", lambda v: se2.compose(v, np.zeros(3)), _bad_array(3)),
