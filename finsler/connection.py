@@ -19,11 +19,16 @@ import numpy as np
 from ._compat import ignored_argument
 from .validation import as_float_array, as_int
 
-# Angular tolerance of the walk (radians): a channel whose zero is within it of a boundary
-# crosses there, and a rate within it (as an angle, i.e. relative to the rate's size) of zero
-# counts as zero. Rounding of a cone's rates is ~1e-15 of their size; sectors narrower than
-# this are below any physical resolution (two such boundaries are one crossing).
-_ANGLE_TOL = 1e-11
+# Angular tolerance of the walk (radians): a channel whose rate vanishes within it of a
+# boundary crosses there too, and a rate within it of zero (as an angle, i.e. relative to
+# the rate's size) counts as zero. It must exceed the rounding of the computed zeros
+# (~1e-15 rad, up to ~1e-11 rad where every rate vanishes in one direction); sectors
+# narrower than it are below any physical resolution and are not resolved.
+_ANGLE_TOL = 1e-9
+# Where several rates vanish at one boundary, the windows (radians) tried in turn for the
+# channels whose rate is zero there, and the most channels whose subsets are tried.
+_SUBSET_TOLS = (_ANGLE_TOL, 1e-8, 1e-7, 1e-6)
+_MAX_SUBSET_CHANNELS = 12
 # A channel's rate on a cone is identically zero when its row of R_s is below this fraction
 # of the shape's rate scale.
 _NULL_TOL = 1e-12
@@ -224,7 +229,7 @@ class PiecewiseConnection:
         1. the pattern of the start direction :math:`\phi = 0` comes from the exact solver;
         2. a cone ends where the first of its rates :math:`\pm R_{s,j}\cdot e_\phi` turns
            negative: at :math:`\theta_j + \pi/2` with :math:`\theta_j` the angle of the
-           signed row (closed form, ``arctan2``); channels within ``1e-11`` rad of the first
+           signed row (closed form, ``arctan2``); channels within ``1e-9`` rad of the first
            such zero cross together;
         3. the next cone's pattern flips the crossing channels; it is accepted when it is
            self-consistent just past the boundary (every rate positive there, or zero there
@@ -233,7 +238,7 @@ class PiecewiseConnection:
            uniqueness of the minimiser;
         4. steps 2-3 repeat until the walk returns to the start direction's cone.
 
-        Boundaries are exact to rounding (~1e-15 rad; sectors narrower than ``1e-11`` rad are
+        Boundaries are exact to rounding (~1e-15 rad; sectors narrower than ``1e-9`` rad are
         merged into one crossing) and each map is the cone map of its sector's pattern. A
         channel whose rate is identically zero on a cone (its bit does not change the map) is
         reported forward there. Every cone is one arc, so a fan has at most ``2**n_asym``
@@ -308,16 +313,16 @@ def _exits(u, null, phi):
     return np.where(null, np.inf, d)
 
 
-def _margin(u, null, phi):
+def _margin(u, null, phi, tol=_ANGLE_TOL):
     r"""Self-consistency of patterns just past ``phi``, ``shape=[n]``: > 0 iff consistent.
 
     Per channel: its signed rate at :math:`e_\phi` (as an angle), or, where that is zero
-    to ``_ANGLE_TOL``, its slope :math:`u\cdot e_\phi^\perp = \pm 1`; the minimum over channels.
+    to ``tol``, its slope :math:`u\cdot e_\phi^\perp = \pm 1`; the minimum over channels.
     """
     e = _unit(phi)[:, None, :]
     value = np.sum(u * e, axis=-1)
     slope = u[..., 1] * e[..., 0] - u[..., 0] * e[..., 1]
-    score = np.where(np.abs(value) > _ANGLE_TOL, value, slope)
+    score = np.where(np.abs(value) > tol, value, slope)
     return np.min(np.where(null, 1.0, score), axis=-1, initial=1.0)
 
 
@@ -356,31 +361,40 @@ class _FanWalk:
         u = np.where(null[..., None], 0.0, rows / np.where(null, 1.0, size)[..., None])
         return pattern & ~null, maps, u, null
 
-    def successor(self, idx, phi, pattern, crossing, at_zero):
+    def successor(self, idx, phi, pattern, u, null, crossing):
         """The cone that starts at boundary ``phi``, where ``pattern``'s cone ends.
 
-        ``crossing`` (bool ``[n, n_asym]``) are the channels whose rates change sign at
-        ``phi``; ``at_zero`` all channels with zero rate there. Returns :meth:`evaluate` of
-        the next pattern.
+        ``u``, ``null`` are :meth:`evaluate` of ``pattern``; ``crossing`` (bool
+        ``[n, n_asym]``) the channels whose rates change sign at ``phi``. Returns
+        :meth:`evaluate` of the next pattern.
         """
-        nxt, maps, u, null = self.evaluate(idx, pattern ^ crossing)
-        for i in np.flatnonzero(_margin(u, null, phi) <= 0):
+        nxt, maps, next_u, next_null = self.evaluate(idx, pattern ^ crossing)
+        for i in np.flatnonzero(_margin(next_u, next_null, phi) <= 0):
             # Several rates vanish together: the next pattern differs from this one only
-            # where rates are zero (the others keep their sign); try every such subset.
-            zero = np.flatnonzero(at_zero[i])
-            codes = np.arange(2**zero.size)
-            trial = np.repeat(pattern[i][None], codes.size, axis=0)
-            trial[:, zero] ^= ((codes[:, None] >> np.arange(zero.size)) & 1).astype(bool)
-            t_pat, t_maps, t_u, t_null = self.evaluate(np.full(codes.size, idx[i]), trial)
-            margin = _margin(t_u, t_null, np.full(codes.size, phi[i]))
-            best = int(np.argmax(margin))
-            if margin[best] <= 0:
+            # where rates are zero (the others keep their sign); try every such subset. The
+            # computed zeros of rates that vanish in one direction scatter by rounding (more
+            # for small rates), so the window of "zero" widens until one subset fits.
+            value = u[i] @ _unit(phi[i])
+            for tol in _SUBSET_TOLS:
+                zero = np.flatnonzero(crossing[i] | null[i] | (np.abs(value) <= tol))
+                if zero.size > _MAX_SUBSET_CHANNELS:
+                    break
+                codes = np.arange(2**zero.size)
+                trial = np.repeat(pattern[i][None], codes.size, axis=0)
+                trial[:, zero] ^= ((codes[:, None] >> np.arange(zero.size)) & 1).astype(bool)
+                t_pat, t_maps, t_u, t_null = self.evaluate(np.full(codes.size, idx[i]), trial)
+                margin = _margin(t_u, t_null, np.full(codes.size, phi[i]), tol)
+                best = int(np.argmax(margin))
+                if margin[best] > 0:
+                    nxt[i], maps[i] = t_pat[best], t_maps[best]
+                    next_u[i], next_null[i] = t_u[best], t_null[best]
+                    break
+            else:
                 raise RuntimeError(
                     f"cone fan: no drag pattern is self-consistent past the boundary "
                     f"{phi[i]:.17g} rad at alpha={self.alpha[idx[i]].tolist()}"
                 )
-            nxt[i], maps[i], u[i], null[i] = t_pat[best], t_maps[best], t_u[best], t_null[best]
-        return nxt, maps, u, null
+        return nxt, maps, next_u, next_null
 
     def fans(self) -> FanGrid:
         """Walk every fan (see :meth:`PiecewiseConnection.fan_grid`); flat batch ``[N]``."""
@@ -403,9 +417,7 @@ class _FanWalk:
         max_sectors = min(2**n_asym, _MAX_SECTORS)
         for _ in range(max_sectors if idx.size else 0):
             crossing = exits <= step[:, None] + _ANGLE_TOL
-            value = np.sum(u * _unit(phi)[:, None, :], axis=-1)
-            at_zero = crossing | null | (np.abs(value) <= _ANGLE_TOL)
-            pattern, maps, u, null = self.successor(idx, phi, pattern, crossing, at_zero)
+            pattern, maps, u, null = self.successor(idx, phi, pattern, u, null, crossing)
             records.append((idx, phi, pattern, maps))
             exits = _exits(u, null, phi)
             step = np.min(exits, axis=-1, initial=np.inf)
