@@ -235,11 +235,13 @@ class PiecewiseConnection:
            self-consistent just past the boundary (every rate positive there, or zero there
            and increasing). Otherwise (several channels at zero at once) every subset of the
            channels at zero is tried and the self-consistent one kept: exactly one is, by
-           uniqueness of the minimiser;
+           uniqueness of the minimiser (where rounding scatters zeros that coincide, the
+           window of "zero" widens, up to ``1e-6`` rad, until one fits);
         4. steps 2-3 repeat until the walk returns to the start direction's cone.
 
-        Boundaries are exact to rounding (~1e-15 rad; sectors narrower than ``1e-9`` rad are
-        merged into one crossing) and each map is the cone map of its sector's pattern. A
+        Boundaries are exact to rounding (~1e-15 rad; ~1e-8 rad where several rates vanish
+        in one direction; sectors narrower than ``1e-9`` rad are merged into one crossing)
+        and each map is the cone map of its sector's pattern. A
         channel whose rate is identically zero on a cone (its bit does not change the map) is
         reported forward there. Every cone is one arc, so a fan has at most ``2**n_asym``
         sectors; a walk that does not close raises :class:`RuntimeError`.

@@ -160,14 +160,15 @@ def test_narrow_cones_are_found(case):
 
 
 def test_the_narrow_cone_changes_the_map_it_was_merged_into():
-    """The missed sector matters: its map differs from its neighbours' by several per cent."""
+    """The missed sector matters: its map differs from both neighbours' by more than 10 %
+    (16 % and 42 %): not a split of one linear piece."""
     system, alpha = NARROW_THREE_LINK
     fan = system.connection.fan(alpha)
     i = int(np.argmin([s.stop - s.start for s in fan.sectors]))
     narrow = fan.sectors[i].linear_map
     for j in (i - 1, (i + 1) % len(fan.sectors)):
         rel = np.linalg.norm(narrow - fan.sectors[j].linear_map) / np.linalg.norm(narrow)
-        assert rel > 0.01
+        assert rel > 0.1
 
 
 angle = st.floats(-2.8, 2.8)

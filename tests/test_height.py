@@ -64,7 +64,7 @@ def test_six_sectors_at_a_generic_shape_and_patterns_two_links_never_show():
     RS), checked here over its shape space; the three-link fan at (0.5, -0.7) has all links
     sliding forward (SSS) on one sector, which a two-link body never does.
     """
-    fan = fan_grid(SCALED, np.array([0.5, -0.7]), resolution=1024)
+    fan = fan_grid(SCALED, np.array([0.5, -0.7]))
     assert fan.n_sectors == 6
     labels = {str(p) for p in pattern_label(fan.patterns[: fan.n_sectors])}
     assert "SSS" in labels and len(labels) == 6

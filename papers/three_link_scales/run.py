@@ -58,7 +58,6 @@ class Config:
     name: str
     n_grid: int  # shape grid points per axis for the maps
     half_width: float  # maps cover [-half_width, half_width]^2
-    fan_resolution: int  # directions sampled per shape before bisection
     n_directions: int  # directions for line densities and asymmetry
     joint_limit: float
     opt_grid: int  # cells per axis of the convex relaxation
@@ -71,10 +70,10 @@ class Config:
 
 
 FULL = Config(
-    "full", 81, 2.0, 1024, 96, 2.0, 64, 2.0, ("first_order", "exact"), 6, (0.05, 0.1, 0.2)
+    "full", 81, 2.0, 96, 2.0, 64, 2.0, ("first_order", "exact"), 6, (0.05, 0.1, 0.2)
 )
 QUICK = Config(
-    "quick", 25, 2.0, 256, 32, 2.0, 24, 2.0, ("first_order",), 1, (0.1,), ("efficiency",)
+    "quick", 25, 2.0, 32, 2.0, 24, 2.0, ("first_order",), 1, (0.1,), ("efficiency",)
 )
 
 START_GAITS = (
@@ -108,7 +107,7 @@ def fan_section(cfg, out):
     scaled = scaled_three_link()
     a1, a2 = _axes(cfg)
     mesh = np.stack(np.meshgrid(a1, a2, indexing="ij"), axis=-1)
-    fan = fan_grid(scaled, mesh, cfg.fan_resolution)
+    fan = fan_grid(scaled, mesh)
     counts = np.bincount(fan.n_sectors.ravel(), minlength=9)
     on_axes = (np.abs(mesh[..., 0]) < 1e-12) | (np.abs(mesh[..., 1]) < 1e-12)
     off = ~on_axes
@@ -129,7 +128,7 @@ def fan_section(cfg, out):
         ]
     )
     two_labels = sorted(set(pattern_label(two_pats).tolist()))
-    generic = fan_grid(scaled, GENERIC, 4096)
+    generic = fan_grid(scaled, GENERIC)
     sectors = [
         (
             float(generic.boundaries[i]),
@@ -158,7 +157,7 @@ def _plot_fan_examples(system, path):
     cmap = plt.get_cmap("tab10")
     fig, axes = plt.subplots(1, len(FAN_EXAMPLES), figsize=(4 * len(FAN_EXAMPLES), 4.3))
     for ax, alpha in zip(axes, FAN_EXAMPLES, strict=True):
-        fan = fan_grid(system, alpha, 4096)
+        fan = fan_grid(system, alpha)
         for i in range(int(fan.n_sectors)):
             lo, hi = np.degrees(fan.boundaries[i]), np.degrees(fan.boundaries[i + 1])
             code = int(np.sum(fan.patterns[i] * (1 << np.arange(3))))
@@ -194,8 +193,8 @@ def _plot_fan_examples(system, path):
 def height_section(cfg, out):
     """Odd/even parts and height functions with and without scales."""
     a1, a2 = _axes(cfg)
-    hs = height_functions(scaled_three_link(), a1, a2, cfg.fan_resolution, cfg.n_directions)
-    hp = height_functions(purcell(), a1, a2, 64, cfg.n_directions)
+    hs = height_functions(scaled_three_link(), a1, a2, n_directions=cfg.n_directions)
+    hp = height_functions(purcell(), a1, a2, n_directions=cfg.n_directions)
     figs = [
         _save(plot_height_functions(hs, 0, "scaled three-link, x"), out / "height_scaled_x.png"),
         _save(
@@ -413,7 +412,7 @@ def write_results(path, cfg, fan, heights, asym, optimal, check, taylor, seconds
         "do not edit by hand. Systems: `scaled_three_link()` (three links of 1/3, forward 1, "
         "backward 4, lateral 2, body frame com-mean) and `purcell()` (same links, viscous 1/2). "
         f"Maps on a {cfg.n_grid}×{cfg.n_grid} grid over [−{cfg.half_width:g}, {cfg.half_width:g}]²; "
-        f"fans located from {cfg.fan_resolution} sampled directions per shape.",
+        "fans exact (boundaries computed from the channel rates, docs/fans.md).",
         "",
         "## 1. The connection fan",
         "",
@@ -426,11 +425,10 @@ def write_results(path, cfg, fan, heights, asym, optimal, check, taylor, seconds
     L += [
         "",
         f"Off the axes, {100 * fan['six_off_axes']:.1f} % of the {fan['n_shapes']} grid shapes have six "
-        "sectors; fewer occur on the axes (straight pairs of links: two boundaries coincide) and "
-        "next to curves where two boundaries cross (a sector shrinks to zero width, and sectors "
-        f"narrower than 2π/{cfg.fan_resolution} are not resolved).",
+        "sectors; fewer occur on the axes (straight pairs of links: two boundaries coincide)"
+        + (" and next to curves where two boundaries cross." if fan["six_off_axes"] < 1 else "."),
         "",
-        f"Fan at α = ({GENERIC[0]:+.1f}, {GENERIC[1]:+.1f}) (4096 directions, boundaries bisected to rounding):",
+        f"Fan at α = ({GENERIC[0]:+.1f}, {GENERIC[1]:+.1f}) (exact):",
         "",
         "| from (rad) | to (rad) | pattern (tail first) |",
         "|---|---|---|",
