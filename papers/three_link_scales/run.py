@@ -69,12 +69,8 @@ class Config:
     refine_iterations: int = 100  # SLSQP budget of the relaxation's refinement (reversible check)
 
 
-FULL = Config(
-    "full", 81, 2.0, 96, 2.0, 64, 2.0, ("first_order", "exact"), 6, (0.05, 0.1, 0.2)
-)
-QUICK = Config(
-    "quick", 25, 2.0, 32, 2.0, 24, 2.0, ("first_order",), 1, (0.1,), ("efficiency",)
-)
+FULL = Config("full", 81, 2.0, 96, 2.0, 64, 2.0, ("first_order", "exact"), 6, (0.05, 0.1, 0.2))
+QUICK = Config("quick", 25, 2.0, 32, 2.0, 24, 2.0, ("first_order",), 1, (0.1,), ("efficiency",))
 
 START_GAITS = (
     ("circle r=1, cw", SineGait([1.0, 1.0], 0.0, 2 * np.pi, [0.0, np.pi / 2])),
