@@ -30,6 +30,7 @@ velocity.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,7 +39,15 @@ from .dissipation import AbstractDissipation, ChannelDissipation, UndeterminedBo
 from .locomotor import AbstractDissipativeLocomotor, AbstractLocomotor
 from .validation import as_int
 
-__all__ = ["CheckResult", "ConformanceError", "ConformanceReport", "check_system"]
+__all__ = [
+    "CheckResult",
+    "ConformanceError",
+    "ConformanceReport",
+    "SystemCheck",
+    "check_system",
+    "parametrize_with_checks",
+    "system_checks",
+]
 
 # Relative tolerance for identities that hold exactly in exact arithmetic.
 _RTOL = 1e-9
@@ -291,6 +300,65 @@ _GENERIC = (
 _DISSIPATIVE = (_check_dissipation_layout, _check_minimiser, _check_cone_map)
 
 
+@dataclass(frozen=True)
+class SystemCheck:
+    """One conformance check bound to its random states.
+
+    ``check(system)`` returns ``None`` when the system passes and raises (an
+    ``AssertionError`` saying what is wrong, or whatever the system raised) when it does not.
+    Its ``repr`` is its name, so that pytest shows it as the test id.
+    """
+
+    name: str
+    function: Callable[[object, _States], None]
+    states: _States | None
+
+    def __call__(self, system) -> None:
+        """Run the check on ``system``; raises where it fails."""
+        self.function(system, self.states)
+
+    def __repr__(self) -> str:
+        return self.name
+
+
+def _shape_dim_unreadable(system, states):
+    int(system.shape_dim)  # raises: reported as the one failure
+
+
+def system_checks(
+    system, n_states: int = 24, alpha_scale: float = 1.5, seed: int = 0
+) -> tuple[SystemCheck, ...]:
+    """The conformance checks that apply to ``system``, each bound to the same random states.
+
+    Parameters are those of :func:`check_system`. A dissipative system's first check,
+    ``determined``, is that its dissipation determines the body velocity at every state.
+
+    Returns
+    -------
+    tuple of SystemCheck
+    """
+    if not isinstance(system, AbstractLocomotor):
+        raise TypeError(
+            f"system must be an AbstractLocomotor instance, got {type(system).__name__}"
+        )
+    n_states = as_int(n_states, "n_states", 2)
+    if not np.isfinite(alpha_scale) or alpha_scale <= 0:
+        raise ValueError(f"alpha_scale must be finite and > 0, got {alpha_scale!r}")
+    try:
+        m = int(system.shape_dim)
+    except Exception:  # noqa: BLE001 - the check below reports it
+        return (SystemCheck("shape_dim", _shape_dim_unreadable, None),)
+    rng = np.random.default_rng(seed)
+    states = _States(
+        rng.uniform(-alpha_scale, alpha_scale, size=(n_states, m)),
+        rng.normal(size=(n_states, m)),
+    )
+    checks = _GENERIC
+    if isinstance(system, AbstractDissipativeLocomotor):
+        checks = (_check_determined, *checks, *_DISSIPATIVE)
+    return tuple(SystemCheck(c.__name__.removeprefix("_check_"), c, states) for c in checks)
+
+
 def check_system(
     system,
     n_states: int = 24,
@@ -318,48 +386,59 @@ def check_system(
     Returns
     -------
     ConformanceReport
+        One result per check of :func:`system_checks`; when the body velocity is not
+        determined, that one failure only (every other check would fail through it).
     """
-    if not isinstance(system, AbstractLocomotor):
-        raise TypeError(
-            f"system must be an AbstractLocomotor instance, got {type(system).__name__}"
-        )
-    n_states = as_int(n_states, "n_states", 2)
-    if not np.isfinite(alpha_scale) or alpha_scale <= 0:
-        raise ValueError(f"alpha_scale must be finite and > 0, got {alpha_scale!r}")
-    checks = _GENERIC
-    dissipative = isinstance(system, AbstractDissipativeLocomotor)
-    if dissipative:
-        checks = checks + _DISSIPATIVE
     results = []
-    try:
-        m = int(system.shape_dim)
-    except Exception as exc:
-        results.append(CheckResult("shape_dim", False, repr(exc)))
-        checks = ()
-    else:
-        rng = np.random.default_rng(seed)
-        states = _States(
-            rng.uniform(-alpha_scale, alpha_scale, size=(n_states, m)),
-            rng.normal(size=(n_states, m)),
-        )
-        if dissipative:
-            try:
-                _check_determined(system, states)
-            except UndeterminedBodyVelocity as exc:  # every other check would fail through it
-                results.append(CheckResult("determined", False, str(exc)))
-                checks = ()
-            except Exception:  # noqa: BLE001 - any other failure is reported by the checks below
-                pass
-    for check in checks:
-        name = check.__name__.removeprefix("_check_")
+    for check in system_checks(system, n_states, alpha_scale, seed):
         try:
-            check(system, states)
+            check(system)
+        except UndeterminedBodyVelocity as exc:
+            results = [CheckResult(check.name, False, str(exc))]
+            break
         except Exception as exc:
             message = str(exc) if isinstance(exc, AssertionError) else f"raised {exc!r}"
-            results.append(CheckResult(name, False, message))
+            results.append(CheckResult(check.name, False, message))
         else:
-            results.append(CheckResult(name, True))
+            results.append(CheckResult(check.name, True))
     report = ConformanceReport(repr(system), tuple(results))
     if raise_on_failure and not report.passed:
         raise ConformanceError(str(report))
     return report
+
+
+def parametrize_with_checks(systems, ids=None):
+    """A pytest decorator that makes each check of each system its own test case.
+
+    In the spirit of scikit-learn's ``parametrize_with_checks``::
+
+        from finsler.testing import parametrize_with_checks
+
+        @parametrize_with_checks([MySwimmer(), MySwimmer(frame="tail")])
+        def test_conformance(system, check):
+            check(system)
+
+    Parameters
+    ----------
+    systems : sequence of AbstractLocomotor
+    ids : sequence of str, optional
+        One label per system for the test ids (default: ``repr(system)``); a test id is
+        ``"<label>-<check name>"``.
+
+    Returns
+    -------
+    pytest.MarkDecorator
+        ``pytest.mark.parametrize(("system", "check"), ...)``.
+    """
+    import pytest  # here: pytest is needed only by a test suite that calls this
+
+    systems = list(systems)
+    labels = [repr(s) for s in systems] if ids is None else list(ids)
+    if len(labels) != len(systems):
+        raise ValueError(f"ids must give one label per system ({len(systems)}), got {len(labels)}")
+    params = [
+        pytest.param(system, check, id=f"{label}-{check.name}")
+        for system, label in zip(systems, labels, strict=True)
+        for check in system_checks(system)
+    ]
+    return pytest.mark.parametrize(("system", "check"), params)

@@ -5,7 +5,12 @@ import pytest
 
 import systems
 from finsler import AbstractLocomotor
-from finsler.testing import ConformanceError, check_system
+from finsler.testing import (
+    ConformanceError,
+    check_system,
+    parametrize_with_checks,
+    system_checks,
+)
 from systems import LinkChain, ScaledDrag, ViscousDrag
 
 
@@ -35,7 +40,7 @@ CHAINS = [
 def test_every_system_passes(system):
     report = check_system(system, raise_on_failure=False)
     assert report.passed, str(report)
-    assert len(report.results) == 9  # 6 generic + 3 dissipative checks ran
+    assert len(report.results) == 10  # determined + 6 generic + 3 dissipative checks ran
 
 
 def test_presets_were_found():
@@ -125,3 +130,55 @@ def test_check_system_rejects_non_systems():
         check_system(_Toy(), n_states=1)
     with pytest.raises(ValueError, match="alpha_scale"):
         check_system(_Toy(), alpha_scale=-1.0)
+
+
+# Every preset, each check its own test case (the scikit-learn style helper).
+@parametrize_with_checks(
+    [systems.scaled_two_link(), systems.purcell("tail")], ids=["scaled_two_link", "purcell-tail"]
+)
+def test_parametrized_checks(system, check):
+    check(system)
+
+
+def test_parametrize_with_checks_makes_one_case_per_check():
+    mark = parametrize_with_checks([systems.scaled_two_link(), _Toy()], ids=["two", "toy"])
+    ids = [p.id for p in mark.args[1]]
+    names = [c.name for c in system_checks(systems.scaled_two_link())]
+    assert ids[: len(names)] == [f"two-{n}" for n in names]
+    assert names[0] == "determined" and len(names) == 10
+    assert ids[len(names) :] == [f"toy-{c.name}" for c in system_checks(_Toy())]
+    with pytest.raises(ValueError, match="ids must give one label per system"):
+        parametrize_with_checks([_Toy()], ids=["a", "b"])
+
+
+def test_a_failing_check_raises_on_its_own():
+    class _Wrong(_Toy):
+        """Power quadratic in the shape but cubic in the rate: breaks homogeneity only."""
+
+        def power(self, alpha, alpha_dot):
+            alpha, alpha_dot, _ = self.check_state(alpha, alpha_dot)
+            return np.sum(np.abs(alpha_dot) ** 3, axis=-1) + 0.0 * alpha[..., 0]
+
+    failed = []
+    for check in system_checks(_Wrong()):
+        try:
+            check(_Wrong())
+        except AssertionError:
+            failed.append(check.name)
+    assert failed == ["physics"]
+
+
+def test_readme_conformance_example_runs():
+    """The README's suite example: every case it parametrizes passes on the README's system."""
+    from readme_examples import readme_example
+
+    namespace = {}
+    exec(readme_example("new locomotor"), namespace)
+    exec(readme_example("conformance in a test suite"), namespace)
+    test = namespace["test_conformance"]
+    cases = test.pytestmark[0].args[1]
+    assert [c.id for c in cases] == [
+        f"inchworm-{c.name}" for c in system_checks(namespace["Inchworm"]())
+    ]
+    for case in cases:
+        test(*case.values)
