@@ -19,7 +19,7 @@ import numpy as np
 from matplotlib.colors import ListedColormap
 from matplotlib.patches import Patch
 
-from finsler import se2
+from finsler import AbstractDissipativeLocomotor, se2
 from finsler.validation import as_float_array
 
 __all__ = [
@@ -27,9 +27,19 @@ __all__ = [
     "MINUS_STYLE",
     "PATTERN_COLOURS",
     "PLUS_STYLE",
+    "REVERSIBLE",
+    "ROUGH",
+    "SMOOTH",
+    "DrawableBody",
     "SegmentedBody",
+    "asymmetric_channels",
+    "body_pieces",
+    "check_drawable",
     "check_segmented_body",
     "pattern_label",
+    "piece_lengths",
+    "piece_pattern_columns",
+    "piece_slides",
     "plot_endpoint",
     "plot_gait_area",
     "plot_motility",
@@ -42,15 +52,43 @@ PLUS_STYLE = {"color": "tab:red", "marker": ">"}
 MINUS_STYLE = {"color": "black", "marker": "<"}
 COMPONENT_LABELS = ("x", "y", r"\theta")
 PATTERN_COLOURS = {"SS": "#d9d9d9", "SR": "#fdd0a2", "RS": "#c6dbef", "RR": "#bcbddc"}
-_LINK_COLOURS = {False: "tab:blue", True: "tab:brown"}  # smooth, rough
+# How a piece of the body slides (codes of piece_slides): forward on a direction-dependent
+# channel (smooth), backward (rough), or a piece without direction-dependent drag.
+SMOOTH, ROUGH, REVERSIBLE = 0, 1, 2
+_PIECE_COLOURS = ("tab:blue", "tab:brown", "0.45")
+
+
+@runtime_checkable
+class DrawableBody(Protocol):
+    """What a locomotor provides to be drawn and recorded: its outline at a shape.
+
+    Any :class:`finsler.AbstractLocomotor` (link chain or continuous body) that has this one
+    method can be drawn by :func:`body_pieces` and recorded by
+    :func:`analysis.output.recording.record_runs`; nothing of the physics is needed.
+    (:class:`SegmentedBody`, straight links posed in the body frame, is accepted as well.)
+    """
+
+    def body_points(self, alpha) -> np.ndarray:
+        """Points along the body's centreline in its body frame, tail to head.
+
+        Contract for implementers: for shapes ``alpha`` of ``shape=[..., m]`` (validate them,
+        e.g. with :func:`finsler.validation.as_float_array`) return finite points of
+        ``shape=[..., P, 2]``, the same ``P >= 2`` at every shape. The body is drawn as the
+        ``P - 1`` straight pieces between consecutive points, so a curved body gives enough
+        points to look smooth (a few dozen). Piece ``i`` (from point ``i`` to ``i + 1``) is
+        coloured by the sliding direction of channel ``i`` of the locomotor's dissipation when
+        every direction-dependent channel has an index below ``P - 1`` (channel ``i``
+        describes piece ``i``, as the longitudinal channel of link ``i`` does in a
+        :class:`systems.LinkChain`); otherwise the body is drawn in one colour.
+        """
 
 
 @runtime_checkable
 class SegmentedBody(Protocol):
-    """What a body must provide to be drawn: straight segments (links) posed in its body frame.
+    """A body drawn as straight segments (links) posed in its body frame.
 
-    :class:`systems.LinkChain` is one; a continuous body provides short straight pieces
-    (see ``tests/test_new_system.py``). Drawing needs nothing of the physics.
+    :class:`systems.LinkChain` is one. New bodies are simpler to describe by
+    :class:`DrawableBody`; both are drawn and recorded alike.
     """
 
     @property
@@ -70,11 +108,22 @@ class SegmentedBody(Protocol):
 
 
 def check_segmented_body(system, name: str = "system"):
-    """Raise ``TypeError`` unless ``system`` can be drawn (see :class:`SegmentedBody`)."""
+    """Raise ``TypeError`` unless ``system`` is a :class:`SegmentedBody`."""
     if not isinstance(system, SegmentedBody):
         raise TypeError(
             f"{name} must provide n_links, link_lengths, total_length and link_poses(alpha) "
             f"to be drawn (see analysis.output.plots.SegmentedBody), got {type(system).__name__}"
+        )
+    return system
+
+
+def check_drawable(system, name: str = "system"):
+    """Raise ``TypeError`` unless ``system`` can be drawn (:class:`DrawableBody` or segments)."""
+    if not isinstance(system, (DrawableBody, SegmentedBody)):
+        raise TypeError(
+            f"{name} must provide body_points(alpha), its centreline in the body frame (see "
+            f"analysis.output.plots.DrawableBody), to be drawn or recorded; got "
+            f"{type(system).__name__}"
         )
     return system
 
@@ -86,6 +135,8 @@ def pattern_label(pattern) -> np.ndarray:
     ----------
     pattern : array_like of bool, shape=[..., N]
         True where a link slides backward (as :meth:`systems.LinkChain.drag_pattern`).
+        ``N = 0`` (no direction-dependent channel: a reversible system has one pattern)
+        gives ``"-"``.
 
     Returns
     -------
@@ -94,6 +145,8 @@ def pattern_label(pattern) -> np.ndarray:
     pattern = np.asarray(pattern)
     if pattern.dtype != bool or pattern.ndim == 0:
         raise TypeError(f"pattern must be a bool array of shape (..., N), got {pattern.dtype}")
+    if pattern.shape[-1] == 0:
+        return np.full(pattern.shape[:-1], "-")
     letters = np.where(pattern, "R", "S")
     out = letters[..., 0]
     for k in range(1, pattern.shape[-1]):
@@ -129,6 +182,109 @@ def world_link_segments(system, alpha, g=None) -> np.ndarray:
     )
     centre = poses[..., :2]
     return np.stack([centre - half, centre + half], axis=-2)
+
+
+def _outline(system, alpha):
+    """The validated outline of a :class:`DrawableBody`, ``shape=[..., P, 2]``."""
+    alpha = as_float_array(alpha, "alpha", trailing=system.shape_dim)
+    points = np.asarray(system.body_points(alpha), dtype=float)
+    name = f"{type(system).__name__}.body_points"
+    if points.shape[:-2] != alpha.shape[:-1] or points.ndim < 2 or points.shape[-1] != 2:
+        raise ValueError(
+            f"{name} must return shape {alpha.shape[:-1] + ('P', 2)} for alpha of shape "
+            f"{alpha.shape}, got {points.shape}"
+        )
+    if points.shape[-2] < 2 or not np.all(np.isfinite(points)):
+        raise ValueError(f"{name} must return at least 2 finite points, got {points.shape[-2]}")
+    return points
+
+
+def body_pieces(system, alpha, g=None) -> np.ndarray:
+    """The straight pieces that draw a body, in the world frame when ``g`` is given.
+
+    Parameters
+    ----------
+    system : DrawableBody or SegmentedBody
+        Its pieces join consecutive :meth:`~DrawableBody.body_points`, or are its links.
+    alpha : array_like, shape=[..., m]
+        Shapes.
+    g : array_like, shape=[..., 3], optional
+        World pose of the body frame at each shape; the body frame itself when omitted.
+
+    Returns
+    -------
+    ndarray, shape=[..., K, 2, 2]
+        ``[..., i, 0]`` is the tail end of piece ``i``, ``[..., i, 1]`` its head end.
+    """
+    check_drawable(system)
+    if not isinstance(system, DrawableBody):
+        return world_link_segments(system, alpha, g)
+    points = _outline(system, alpha)
+    if g is not None:
+        g = as_float_array(g, "g", trailing=3)
+        points = se2.transform_points(g[..., None, :], points)
+    return np.stack([points[..., :-1, :], points[..., 1:, :]], axis=-2)
+
+
+def asymmetric_channels(system) -> np.ndarray:
+    """Indices of the direction-dependent channels, in the order of a trajectory's pattern.
+
+    The columns of :attr:`analysis.integrate.Trajectory.pattern`; empty for a locomotor
+    that is not dissipative.
+    """
+    if not isinstance(system, AbstractDissipativeLocomotor):
+        return np.zeros(0, dtype=int)
+    return system.dissipation(np.zeros((1, system.shape_dim))).asymmetric
+
+
+def piece_pattern_columns(system, n_pieces: int) -> np.ndarray:
+    """For each piece of the drawn body, its column of the drag pattern, or -1.
+
+    Piece ``i`` takes the column of channel ``i`` when every direction-dependent channel
+    has an index below ``n_pieces`` (see :meth:`DrawableBody.body_points`); a piece whose
+    channel ``i`` is reversible gets -1, as every piece does when the channels do not map
+    onto the pieces.
+
+    Returns
+    -------
+    ndarray of int, shape=[n_pieces]
+    """
+    asym = asymmetric_channels(system)
+    columns = np.full(n_pieces, -1)
+    if asym.size and asym.max() < n_pieces:
+        columns[asym] = np.arange(asym.size)
+    return columns
+
+
+def piece_slides(pattern, columns) -> np.ndarray:
+    """How each piece slides: :data:`SMOOTH`, :data:`ROUGH` or :data:`REVERSIBLE`.
+
+    Parameters
+    ----------
+    pattern : array_like of bool, shape=[..., n_asym]
+        True where a direction-dependent channel runs backward.
+    columns : array_like of int, shape=[K]
+        From :func:`piece_pattern_columns`.
+
+    Returns
+    -------
+    ndarray of int, shape=[..., K]
+    """
+    pattern = np.asarray(pattern, dtype=bool)
+    columns = np.asarray(columns)
+    mapped = columns >= 0
+    if not pattern.shape[-1]:
+        return np.full(pattern.shape[:-1] + columns.shape, REVERSIBLE)
+    taken = pattern[..., np.where(mapped, columns, 0)]
+    return np.where(mapped, np.where(taken, ROUGH, SMOOTH), REVERSIBLE)
+
+
+def _slide_pattern(system, alpha, alpha_dot):
+    """Pattern of the direction-dependent channels at the solution, ``shape=[..., n_asym]``."""
+    asym = asymmetric_channels(system)
+    if not asym.size:
+        return np.zeros(np.shape(alpha)[:-1] + (0,), dtype=bool)
+    return system.solve(alpha, alpha_dot).rates[..., asym] < 0
 
 
 def _check_motility(alpha, a_plus, a_minus):
@@ -268,43 +424,52 @@ def plot_slope_field(ax, alpha, a_plus, a_minus=None, component=1, half_width=No
     return ax
 
 
-def _centre_of_mass(system, alpha):
-    """Length-weighted centre of the links in the body frame, ``shape=[..., 2]``."""
-    centres = system.link_poses(alpha)[..., :2]
-    w = system.link_lengths / system.total_length
-    return np.tensordot(centres, w, axes=([-2], [0]))
+def piece_lengths(pieces) -> np.ndarray:
+    """Length of each piece of :func:`body_pieces`, ``shape=[..., K]``."""
+    d = pieces[..., 1, :] - pieces[..., 0, :]
+    return np.hypot(d[..., 0], d[..., 1])
+
+
+def _centre_of_mass(pieces):
+    """Length-weighted centre of the pieces, ``shape=[..., 2]``."""
+    w = piece_lengths(pieces)
+    return np.einsum("...k,...kj->...j", w, pieces.mean(axis=-2)) / w.sum(axis=-1)[..., None]
 
 
 def _draw_swimmer(ax, system, alpha, alpha_dot, blur=0.15, n_blur=3):
-    """A swimmer sketch in its body frame: links coloured by drag, blur, arrow of motion."""
+    """A swimmer sketch in its body frame: pieces coloured by drag, blur, arrow of motion."""
     alpha = np.array([alpha])
     direction = np.array([np.sign(alpha_dot)])
     xi = system.body_velocity(alpha, direction)
-    pattern = system.drag_pattern(alpha, direction)
     steps = np.arange(n_blur, 0, -1)[:, None]
     past_alpha = alpha - steps * blur * direction
     past_g = se2.exp(-steps * blur * xi)
-    for k, seg in enumerate(world_link_segments(system, past_alpha, past_g)):
-        for link in seg:
+    for k, seg in enumerate(body_pieces(system, past_alpha, past_g)):
+        for piece in seg:
             ax.plot(
-                link[:, 0],
-                link[:, 1],
+                piece[:, 0],
+                piece[:, 1],
                 color="0.5",
                 lw=2.0,
                 alpha=0.2 + 0.15 * k,
                 solid_capstyle="round",
             )
-    for link, rough in zip(world_link_segments(system, alpha), pattern, strict=True):
+    pieces = body_pieces(system, alpha)
+    slides = piece_slides(
+        _slide_pattern(system, alpha, direction), piece_pattern_columns(system, pieces.shape[0])
+    )
+    for piece, slide in zip(pieces, slides, strict=True):
         ax.plot(
-            link[:, 0], link[:, 1], color=_LINK_COLOURS[bool(rough)], lw=3.0, solid_capstyle="round"
+            piece[:, 0], piece[:, 1], color=_PIECE_COLOURS[slide], lw=3.0, solid_capstyle="round"
         )
-    head = world_link_segments(system, alpha)[-1, 1]
+    head = pieces[-1, 1]
     ax.plot(*head, "o", color="k", ms=4)
-    com = _centre_of_mass(system, alpha)
+    com = _centre_of_mass(pieces)
     v_com = xi[:2] + xi[2] * np.array([-com[1], com[0]])
     speed = np.hypot(*v_com)
+    length = piece_lengths(pieces).sum()
     if speed > 0:
-        d = 0.35 * system.total_length * v_com / speed
+        d = 0.35 * length * v_com / speed
         ax.annotate(
             "",
             xy=com + d,
@@ -312,12 +477,11 @@ def _draw_swimmer(ax, system, alpha, alpha_dot, blur=0.15, n_blur=3):
             arrowprops={"arrowstyle": "-|>", "color": "darkgreen", "lw": 1.8},
         )
     ax.plot(*com, "o", color="darkgreen", ms=3)
-    lim = 0.6 * system.total_length
+    lim = 0.6 * length
     ax.set_xlim(-lim, lim)
     ax.set_ylim(-lim, lim)
     ax.set_aspect("equal")
     ax.axis("off")
-    return pattern
 
 
 def plot_quadrant_map(
@@ -328,9 +492,10 @@ def plot_quadrant_map(
     The background is coloured by the exact drag pattern (S = link slides forward, smooth;
     R = backward, rough; tail link first). In each quadrant a sketch shows the swimmer at
     :math:`\alpha = \pm` ``sketch_alpha`` in its body frame (head end dotted), its recent past
-    shapes faded, links coloured by drag (blue smooth, brown rough) and a green arrow from the
-    centre of mass in the direction it moves (the paper's Figs. 2(a) and 3(a)). For a reversible
-    system the letters only say which way each link slides.
+    shapes faded, links coloured by drag (blue smooth, brown rough, grey: no direction-dependent
+    drag) and a green arrow from the centre of mass in the direction it moves (the paper's
+    Figs. 2(a) and 3(a)). For a reversible system the letters only say which way each link
+    slides.
 
     Parameters
     ----------
@@ -382,8 +547,8 @@ def plot_quadrant_map(
             x0 = 0.05 * alpha_dot_max if sd > 0 else -0.95 * alpha_dot_max
             y0 = 0.05 * alpha_max if sa > 0 else -0.95 * alpha_max
             inset = ax.inset_axes((x0, y0, w, h), transform=ax.transData)
-            pattern = _draw_swimmer(inset, system, sa * sketch_alpha, sd)
-            label = str(pattern_label(pattern))
+            _draw_swimmer(inset, system, sa * sketch_alpha, sd)
+            label = str(pattern_label(system.drag_pattern([sa * sketch_alpha], [float(sd)])))
             quadrants[(sd, sa)] = label
             style = PLUS_STYLE if sd > 0 else MINUS_STYLE
             tri = r"$\triangleright$ $A^+$" if sd > 0 else r"$\triangleleft$ $A^-$"

@@ -5,14 +5,18 @@ r"""Write gait runs to a rerun recording (``.rrd``) that a researcher can open a
 a file, see :func:`record_runs`):
 
 ``world/links``
-    the swimmer's links as line strips in the world frame, coloured by drag (blue: the link
-    slides forward, smooth; brown: backward, rough);
+    the body as line strips in the world frame: the links of a chain, or the pieces between
+    consecutive :meth:`~analysis.output.plots.DrawableBody.body_points` of any other body;
+    coloured by drag (blue: the piece slides forward, smooth; brown: backward, rough; grey:
+    no direction-dependent drag on it);
 ``world/body_path`` (static) and ``world/body_frame``
     the path of the body frame over the run and its pose (an arrow along its x-axis) at ``t``;
 ``body_velocity/{x,y,theta}``, ``power``, ``shape/alpha_{k}``, ``shape/alpha_dot_{k}``
     time series (Scalars); body velocity is in the body frame, as in the paper;
 ``drag_pattern/link_{i}`` (systems with scales)
-    1 while link ``i`` slides backward (rough), 0 while forward;
+    1 while link (piece) ``i`` slides backward (rough), 0 while forward, for each piece with
+    direction-dependent drag; ``drag_pattern/channel_{j}`` for a direction-dependent channel
+    ``j`` that is not one piece's (see :meth:`~analysis.output.plots.DrawableBody.body_points`);
 ``motility/{x,y,theta}`` (one-joint systems)
     the static curves :math:`A^+` (red), :math:`A^-` (black) and :math:`A^\pm = A^+ - A^-`
     (purple) over the swept range, with a point at :math:`(\alpha(t), A(\alpha(t)))` on the
@@ -21,6 +25,11 @@ a file, see :func:`record_runs`):
     (``A+_x (×31.9)``: heights are 31.9 A);
 ``summary`` (static)
     a short text with the system, the run and the net displacement.
+
+Long runs are streamed to the file block by block (memory does not grow with ``periods``),
+and a recording larger than ``max_bytes`` (the viewer holds all of it in memory) or than
+the free disk space is refused before any file is created, with the estimate. The file is
+written atomically (:mod:`analysis.files`).
 """
 
 from __future__ import annotations
@@ -28,45 +37,56 @@ from __future__ import annotations
 import functools
 import os
 import re
-import uuid
+import shutil
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from analysis.files import WriteError, atomic_path, check_target
 from analysis.integrate import Trajectory
 from analysis.motility import motility
-from analysis.output.plots import check_segmented_body, world_link_segments
+from analysis.output.plots import (
+    ROUGH,
+    SMOOTH,
+    asymmetric_channels,
+    body_pieces,
+    check_drawable,
+    piece_lengths,
+    piece_pattern_columns,
+    piece_slides,
+)
 from finsler import se2
 
-__all__ = ["RecordingError", "record_runs", "record_trajectory"]
+__all__ = ["MAX_BYTES", "RecordingError", "estimate_bytes", "record_runs", "record_trajectory"]
 
-_SMOOTH, _ROUGH = (31, 119, 180), (140, 86, 75)
+_PIECE_RGB = {SMOOTH: (31, 119, 180), ROUGH: (140, 86, 75)}
+_REVERSIBLE_RGB = (115, 115, 115)
 _PLUS, _MINUS, _DIFF, _AXIS = (214, 39, 40), (20, 20, 20), (148, 103, 189), (150, 150, 150)
 _COMPONENT_PATHS = ("x", "y", "theta")
 _NAME = re.compile(r"[A-Za-z0-9_-]+")
+# Samples sent to rerun per block: a few MB of temporaries, and few enough blocks that
+# rerun's per-chunk overhead stays negligible.
+_BLOCK_SAMPLES = 1 << 15
+# The static path of the body frame keeps at most this many points (every k-th sample).
+_PATH_POINTS = 200_000
+MAX_BYTES = 2**30
+"""Default largest recording (estimated bytes): the rerun viewer loads a whole file into memory."""
 
 
-class RecordingError(OSError):
+class RecordingError(WriteError):
     """The recording could not be written to ``path``; nothing computed was lost."""
 
 
 def _check_target(path) -> Path:
     if not isinstance(path, (str, os.PathLike)):
         raise TypeError(f"path must be a str or os.PathLike, got {type(path).__name__}")
-    path = Path(path)
-    if path.suffix != ".rrd":
+    if Path(path).suffix != ".rrd":
         raise ValueError(f"path must end in .rrd (rerun's file format), got {str(path)!r}")
-    if path.is_dir():
-        raise RecordingError(f"cannot write the recording: {str(path)!r} is a directory")
-    parent = path.parent
-    if not parent.is_dir():
-        raise RecordingError(
-            f"cannot write the recording {str(path)!r}: directory {str(parent)!r} does not exist"
-        )
-    return path
+    return check_target(path, RecordingError)
 
 
 def _check_trajectory(trajectory, system):
@@ -74,7 +94,6 @@ def _check_trajectory(trajectory, system):
         raise TypeError(
             f"trajectory must be an analysis.integrate.Trajectory, got {type(trajectory).__name__}"
         )
-    check_segmented_body(system)
     n = trajectory.t.shape[0]
     if n < 2:
         raise ValueError(f"trajectory must have at least 2 samples, got {n}")
@@ -83,10 +102,11 @@ def _check_trajectory(trajectory, system):
             f"trajectory has shape dimension {trajectory.alpha.shape[-1]}, the system has "
             f"shape_dim={system.shape_dim}"
         )
-    if trajectory.pattern.shape[-1] not in (0, system.n_links):
+    n_asym = asymmetric_channels(system).size
+    if trajectory.pattern.shape[-1] != n_asym:
         raise ValueError(
-            f"trajectory.pattern has {trajectory.pattern.shape[-1]} columns; expected one per "
-            f"link ({system.n_links}) or none (reversible system)"
+            f"trajectory.pattern has {trajectory.pattern.shape[-1]} columns; the system has "
+            f"{n_asym} direction-dependent channel(s) (was the trajectory run on this system?)"
         )
     return trajectory
 
@@ -97,35 +117,136 @@ def _check_periods(periods):
     return int(periods)
 
 
-def _repeat(trajectory, periods):
-    """``periods`` consecutive periods as one Trajectory, and the net displacement of one.
+@dataclass(frozen=True)
+class _Run:
+    """One period of a run with everything that repeats: body pieces, colours, series names."""
 
-    The shape repeats; poses compose with the net displacement; each period's end sample
-    opens the next.
-    """
+    period: Trajectory
+    net: np.ndarray  # displacement of one period, in the body frame at its start
+    pieces: np.ndarray  # [n, K, 2, 2] in the body frame
+    colours: np.ndarray  # [n, K, 3] uint8
+    series: dict  # entity path (without prefix) -> values [n]
+    active_motility: np.ndarray | None  # [n, 3] the branch of A in use (one joint only)
+
+    @property
+    def n_pieces(self):
+        return self.pieces.shape[1]
+
+
+def _prepare(system, trajectory):
     tr = trajectory
-    net = se2.compose(se2.inverse(tr.g[0]), tr.g[-1])
-    starts = [tr.g[0]]
-    for _ in range(periods - 1):
-        starts.append(se2.compose(starts[-1], net))
-    keep = [slice(0, -1)] * (periods - 1) + [slice(None)]
-    span = tr.t[-1] - tr.t[0]
     local = se2.compose(se2.inverse(tr.g[0]), tr.g)
-
-    def tile(a):
-        return np.concatenate([a[k] for k in keep])
-
-    run = Trajectory(
-        t=np.concatenate([tr.t[k] + i * span for i, k in enumerate(keep)]),
-        g=np.concatenate([se2.compose(g0, local[k]) for g0, k in zip(starts, keep, strict=True)]),
-        alpha=tile(tr.alpha),
-        alpha_dot=tile(tr.alpha_dot),
-        body_velocity=tile(tr.body_velocity),
-        pattern=tile(tr.pattern),
-        power=tile(tr.power),
-        switch_times=np.concatenate([tr.switch_times + i * span for i in range(periods)]),
+    period = Trajectory(
+        t=tr.t - tr.t[0],
+        g=local,
+        alpha=tr.alpha,
+        alpha_dot=tr.alpha_dot,
+        body_velocity=tr.body_velocity,
+        pattern=tr.pattern,
+        power=tr.power,
+        switch_times=tr.switch_times - tr.t[0],
     )
-    return run, net
+    pieces = body_pieces(system, tr.alpha)
+    columns = piece_pattern_columns(system, pieces.shape[1])
+    slides = piece_slides(tr.pattern, columns)
+    colours = np.empty(slides.shape + (3,), dtype=np.uint8)
+    colours[...] = _REVERSIBLE_RGB
+    for code, rgb in _PIECE_RGB.items():
+        colours[slides == code] = rgb
+    series = {f"body_velocity/{c}": tr.body_velocity[:, k] for k, c in enumerate(_COMPONENT_PATHS)}
+    series["power"] = tr.power
+    for k in range(system.shape_dim):
+        series[f"shape/alpha_{k}"] = tr.alpha[:, k]
+        series[f"shape/alpha_dot_{k}"] = tr.alpha_dot[:, k]
+    asym = asymmetric_channels(system)
+    for c in range(tr.pattern.shape[-1]):
+        (piece,) = np.flatnonzero(columns == c) if np.any(columns == c) else (None,)
+        name = f"link_{piece}" if piece is not None else f"channel_{asym[c]}"
+        series[f"drag_pattern/{name}"] = tr.pattern[:, c].astype(np.float64)
+    active = None
+    if system.shape_dim == 1:
+        now_plus, now_minus = motility(system, tr.alpha)
+        active = np.where(tr.alpha_dot >= 0, now_plus, now_minus)
+    return _Run(period, local[-1], pieces, colours, series, active)
+
+
+def _n_samples(run, periods):
+    return periods * (run.period.t.size - 1) + 1
+
+
+def estimate_bytes(runs, system, periods: int = 1) -> int:
+    """Estimated size of :func:`record_runs`'s file (uncompressed payload, bytes).
+
+    Counts what is logged per sample (time index, the pieces of the body as ``float32``
+    points with colours, the body-frame arrow, every scalar series, the motility point) and
+    the static parts; rerun's compression can only make the file smaller.
+
+    Parameters
+    ----------
+    runs : mapping of str to analysis.integrate.Trajectory
+    system : DrawableBody
+    periods : int
+
+    Returns
+    -------
+    int
+    """
+    periods = _check_periods(periods)
+    total = 0
+    for trajectory in runs.values():
+        pieces = body_pieces(system, trajectory.alpha[:1]).shape[-3]
+        series = 3 + 1 + 2 * system.shape_dim + trajectory.pattern.shape[-1]
+        per_sample = (
+            (8 + 8 + pieces * (16 + 4 + 4))  # links: time, list offset, strips and colours
+            + (8 + 16)  # body frame: time, origin and vector (float32)
+            + series * (8 + 8)  # scalars: time and value
+            + (3 * (8 + 8) if system.shape_dim == 1 else 0)  # motility points
+        )
+        samples = periods * (trajectory.t.shape[0] - 1) + 1
+        total += samples * per_sample + 8 * min(samples, _PATH_POINTS)
+    return int(total)
+
+
+def _check_size(runs, system, periods, target, max_bytes):
+    """Refuse, before anything is written, a recording too large for the viewer or the disk."""
+    if isinstance(max_bytes, bool) or not isinstance(max_bytes, (int, np.integer)) or max_bytes < 1:
+        raise ValueError(f"max_bytes must be a positive integer, got {max_bytes!r}")
+    size = estimate_bytes(runs, system, periods)
+    samples = sum(periods * (tr.t.shape[0] - 1) + 1 for tr in runs.values())
+    what = f"the recording {str(target)!r} ({samples} samples, {periods} period(s))"
+    if size > max_bytes:
+        raise ValueError(
+            f"{what} would take about {size / 1e9:.3g} GB, more than max_bytes = "
+            f"{max_bytes / 1e9:.3g} GB (the viewer loads all of it into memory): record "
+            f"fewer periods or samples"
+        )
+    free = shutil.disk_usage(target.parent).free
+    if size > free:
+        raise RecordingError(
+            f"{what} would take about {size / 1e9:.3g} GB; only {free / 1e9:.3g} GB are free "
+            f"in {str(target.parent)!r}"
+        )
+
+
+def _blocks(run, periods):
+    """Sample indices, period numbers and period start poses, block by block.
+
+    Every period's last sample is the next one's first, so it is sent only at the very end.
+    """
+    n = run.period.t.size
+    per_block = max(1, _BLOCK_SAMPLES // (n - 1))
+    start = np.zeros(3)
+    for first in range(0, periods, per_block):
+        last = min(periods, first + per_block)
+        k = np.repeat(np.arange(first, last), n - 1)
+        idx = np.tile(np.arange(n - 1), last - first)
+        if last == periods:
+            k, idx = np.append(k, periods - 1), np.append(idx, n - 1)
+        starts = np.empty((last - first, 3))
+        for j in range(last - first):
+            starts[j] = start
+            start = se2.compose(start, run.net)
+        yield idx, k, starts[k - first]
 
 
 def _entity(prefix, path):
@@ -165,18 +286,19 @@ def _scalars(rec, entity, times, values):
     )
 
 
-def _log_motility(rec, e, system, run, n_curve):
-    alpha = run.alpha[:, 0]
+def _motility_curves(rec, e, system, run, n_curve):
+    """The static A± curves; returns the vertical stretch of each component."""
+    alpha = run.period.alpha[:, 0]
     grid = np.linspace(alpha.min(), alpha.max(), n_curve)
     plus, minus = motility(system, grid[:, None])
-    now_plus, now_minus = motility(system, run.alpha)
-    active = np.where(run.alpha_dot >= 0, now_plus, now_minus)
     span = grid[-1] - grid[0]
+    scales = []
     for c, name in enumerate(_COMPONENT_PATHS):
         values = np.stack([plus[:, c], minus[:, c], plus[:, c] - minus[:, c]])
         peak = np.abs(values).max()
         # rerun's 2-D views keep a 1:1 aspect: stretch A to half the alpha span, say by how much.
         scale = 0.5 * span / peak if peak > 0 and span > 0 else 1.0
+        scales.append(scale)
         rec.log(
             e(f"motility/{name}/curves"),
             rr.LineStrips2D(
@@ -186,63 +308,74 @@ def _log_motility(rec, e, system, run, n_curve):
             ),
             static=True,
         )
-        rec.send_columns(
-            e(f"motility/{name}/current"),
-            indexes=[rr.TimeColumn("t", duration=run.t)],
-            columns=rr.Points2D.columns(positions=np.c_[alpha, scale * active[:, c]]),
-        )
+    return scales
 
 
-def _log_run(rec, prefix, system, run, net, n_curve):
+def _log_run(rec, prefix, system, run, periods, n_curve):
+    """Stream one run to ``rec``, block by block, then its static parts."""
     e = functools.partial(_entity, prefix)
-    n, n_links = run.t.size, system.n_links
-    scaled = run.pattern.shape[-1] == n_links
-    index = [rr.TimeColumn("t", duration=run.t)]
-    segments = world_link_segments(system, run.alpha, run.g)  # [n, N, 2, 2]
-    rough = run.pattern if scaled else np.zeros((n, n_links), dtype=bool)
-    colours = np.where(rough[..., None], _ROUGH, _SMOOTH).astype(np.uint8)
-    rec.send_columns(
-        e("world/links"),
-        indexes=index,
-        columns=rr.LineStrips2D.columns(
-            strips=list(segments.reshape(n * n_links, 2, 2)),
-            colors=colours.reshape(n * n_links, 3),
-        ).partition([n_links] * n),
-    )
-    rec.log(e("world/body_path"), rr.LineStrips2D([run.g[:, :2]]), static=True)
-    heading = 0.2 * system.total_length
-    rec.send_columns(
-        e("world/body_frame"),
-        indexes=index,
-        columns=rr.Arrows2D.columns(
-            origins=run.g[:, :2],
-            vectors=heading * np.c_[np.cos(run.g[:, 2]), np.sin(run.g[:, 2])],
-        ),
-    )
-    for c, comp in enumerate(_COMPONENT_PATHS):
-        _scalars(rec, e(f"body_velocity/{comp}"), run.t, run.body_velocity[:, c])
-    _scalars(rec, e("power"), run.t, run.power)
-    for k in range(system.shape_dim):
-        _scalars(rec, e(f"shape/alpha_{k}"), run.t, run.alpha[:, k])
-        _scalars(rec, e(f"shape/alpha_dot_{k}"), run.t, run.alpha_dot[:, k])
-    for i in range(n_links if scaled else 0):
-        _scalars(rec, e(f"drag_pattern/link_{i}"), run.t, run.pattern[:, i])
-    if system.shape_dim == 1:
-        _log_motility(rec, e, system, run, n_curve)
+    tr, k_pieces = run.period, run.n_pieces
+    span = tr.t[-1]
+    scales = _motility_curves(rec, e, system, run, n_curve) if system.shape_dim == 1 else None
+    heading = 0.2 * float(piece_lengths(run.pieces[0]).sum())
+    stride = -(-_n_samples(run, periods) // _PATH_POINTS)
+    path, sent = [], 0
+    for idx, k, starts in _blocks(run, periods):
+        n = idx.size
+        t = tr.t[idx] + k * span
+        g = se2.compose(starts, tr.g[idx])
+        index = [rr.TimeColumn("t", duration=t)]
+        world = se2.transform_points(g[:, None, None, :], run.pieces[idx])
+        rec.send_columns(
+            e("world/links"),
+            indexes=index,
+            columns=rr.LineStrips2D.columns(
+                strips=list(world.reshape(n * k_pieces, 2, 2)),
+                colors=run.colours[idx].reshape(n * k_pieces, 3),
+            ).partition([k_pieces] * n),
+        )
+        rec.send_columns(
+            e("world/body_frame"),
+            indexes=index,
+            columns=rr.Arrows2D.columns(
+                origins=g[:, :2], vectors=heading * np.c_[np.cos(g[:, 2]), np.sin(g[:, 2])]
+            ),
+        )
+        for entity, values in run.series.items():
+            _scalars(rec, e(entity), t, values[idx])
+        if scales is not None:
+            for c, name in enumerate(_COMPONENT_PATHS):
+                rec.send_columns(
+                    e(f"motility/{name}/current"),
+                    indexes=index,
+                    columns=rr.Points2D.columns(
+                        positions=np.c_[tr.alpha[idx, 0], scales[c] * run.active_motility[idx, c]]
+                    ),
+                )
+        keep = (sent + np.arange(n)) % stride == 0
+        path.append(g[keep, :2])
+        sent += n
+    path.append(g[-1:, :2])  # the path ends where the run ends, whatever the stride
+    points = np.concatenate(path)
+    if stride == 1:
+        points = points[:-1]
+    rec.log(e("world/body_path"), rr.LineStrips2D([points]), static=True)
     rec.log(
         e("summary"),
-        rr.TextDocument(_summary(system, run, net), media_type="text/markdown"),
+        rr.TextDocument(_summary(system, run, periods), media_type="text/markdown"),
         static=True,
     )
 
 
-def _summary(system, run, net):
+def _summary(system, run, periods):
+    t = run.period.t
     lines = [
         "# Gait run",
         f"- system: `{system!r}`",
-        f"- samples: {run.t.size}, t from {run.t[0]:.6g} to {run.t[-1]:.6g} s",
+        f"- samples: {_n_samples(run, periods)}, t from 0 to {periods * t[-1]:.6g} s "
+        f"({periods} period(s))",
         "- net displacement of one period (x, y, θ), body frame at its start: "
-        f"({net[0]:+.6g}, {net[1]:+.6g}, {net[2]:+.6g})",
+        f"({run.net[0]:+.6g}, {run.net[1]:+.6g}, {run.net[2]:+.6g})",
         "- body velocity components are (v_x, v_y, ω) in the body frame;",
         "  drag_pattern/link_i is 1 while link i slides backward (rough).",
     ]
@@ -259,23 +392,27 @@ def record_runs(
     application_id: str = "finsler-locomotion",
     recording_id: str | None = None,
     n_curve: int = 201,
+    max_bytes: int = MAX_BYTES,
 ) -> Path:
-    r"""Write several gait runs of one link chain to one rerun ``.rrd`` file.
+    r"""Write several gait runs of one locomotor to one rerun ``.rrd`` file.
 
     Each run goes under its own entity prefix (``<run>/world/links`` and so on, see the module
     docstring) and gets its own tab in the viewer. The file is written to a temporary name next
     to ``path`` and moved into place only when complete, so a failure never leaves a truncated
-    recording behind.
+    recording behind. Runs are streamed block by block, so memory does not grow with
+    ``periods``.
 
     Parameters
     ----------
     runs : mapping of str to analysis.integrate.Trajectory
         Named runs (names are entity-path prefixes: letters, digits, ``_`` and ``-``).
         Each trajectory has times ``t`` (n,), world poses ``g`` (n, 3) of the body frame,
-        ``alpha`` and ``alpha_dot`` (n, m), ``body_velocity`` (n, 3), ``pattern`` (n, N or 0)
-        and ``power`` (n,), over one period.
-    system : systems.LinkChain
-        The system that produced them (link geometry and, for m = 1, the :math:`A^\pm` curves).
+        ``alpha`` and ``alpha_dot`` (n, m), ``body_velocity`` (n, 3), ``pattern``
+        (n, n_asym) and ``power`` (n,), over one period.
+    system : analysis.output.plots.DrawableBody
+        The system that produced them: any locomotor that gives its outline
+        (``body_points``), e.g. a :class:`systems.LinkChain`; for m = 1 also the
+        :math:`A^\pm` curves.
     path : str or os.PathLike
         Target file, ending in ``.rrd``; its directory must exist.
     periods : int
@@ -287,6 +424,8 @@ def record_runs(
         rerun identifiers (a fresh recording id when omitted).
     n_curve : int
         Points on each static motility curve.
+    max_bytes : int
+        Largest recording allowed, by :func:`estimate_bytes` (default :data:`MAX_BYTES`).
 
     Returns
     -------
@@ -296,11 +435,12 @@ def record_runs(
     Raises
     ------
     RecordingError
-        When the file cannot be written (missing directory, no permission, disk full); the
-        message names the path. The trajectories passed in are untouched.
+        When the file cannot be written (missing directory, no permission, disk full, or
+        not enough free space for the estimate); the message names the path. The
+        trajectories passed in are untouched.
     ValueError, TypeError
-        For a path not ending in ``.rrd``, a bad run name, or a trajectory that does not fit
-        the system.
+        For a path not ending in ``.rrd``, a bad run name, a trajectory that does not fit
+        the system, a system that cannot be drawn, or an estimate above ``max_bytes``.
     """
     target = _check_target(path)
     if not isinstance(runs, Mapping) or not runs:
@@ -311,22 +451,22 @@ def record_runs(
     if "" in runs and len(runs) > 1:
         raise ValueError("the empty run name is only allowed for a single run")
     periods = _check_periods(periods)
-    prepared = {k: _repeat(_check_trajectory(tr, system), periods) for k, tr in runs.items()}
-    tmp = target.with_name(f".{target.name}.{uuid.uuid4().hex}.part")
-    try:
-        rec = rr.RecordingStream(application_id, recording_id=recording_id)
-        rec.save(tmp, default_blueprint=_blueprint(list(prepared), system.shape_dim == 1))
-        rec.send_recording_name(name)
-        for prefix, (run, net) in prepared.items():
-            _log_run(rec, prefix, system, run, net, n_curve)
-        rec.flush()
-        rec.disconnect()
-        os.replace(tmp, target)
-    except (OSError, RuntimeError) as exc:
-        raise RecordingError(f"cannot write the recording {str(target)!r}: {exc}") from None
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
+    check_drawable(system)
+    for trajectory in runs.values():
+        _check_trajectory(trajectory, system)
+    _check_size(runs, system, periods, target, max_bytes)
+    prepared = {k: _prepare(system, tr) for k, tr in runs.items()}
+    with atomic_path(target, error=RecordingError) as tmp:
+        try:
+            rec = rr.RecordingStream(application_id, recording_id=recording_id)
+            rec.save(tmp, default_blueprint=_blueprint(list(prepared), system.shape_dim == 1))
+            rec.send_recording_name(name)
+            for prefix, run in prepared.items():
+                _log_run(rec, prefix, system, run, periods, n_curve)
+            rec.flush()
+            rec.disconnect()
+        except RuntimeError as exc:  # rerun reports I/O failures as RuntimeError
+            raise OSError(str(exc)) from None
     return target
 
 
@@ -336,12 +476,13 @@ def record_trajectory(trajectory, system, path, **options) -> Path:
     Parameters
     ----------
     trajectory : analysis.integrate.Trajectory
-    system : systems.LinkChain
+    system : analysis.output.plots.DrawableBody
+        E.g. a :class:`systems.LinkChain`, or any locomotor with ``body_points``.
     path : str or os.PathLike
         Target file, ending in ``.rrd``.
     **options
-        ``periods``, ``name``, ``application_id``, ``recording_id``, ``n_curve`` as in
-        :func:`record_runs`.
+        ``periods``, ``name``, ``application_id``, ``recording_id``, ``n_curve``,
+        ``max_bytes`` as in :func:`record_runs`.
 
     Returns
     -------
