@@ -44,7 +44,11 @@ def _reason(exc: BaseException) -> str:
     return str(exc) or type(exc).__name__
 
 
-def check_target(path, error: type[WriteError] = WriteError) -> Path:
+def _name(path, what):
+    return f"{what} {str(path)!r}" if what else repr(str(path))
+
+
+def check_target(path, error: type[WriteError] = WriteError, what: str = "") -> Path:
     """Return ``path`` as a :class:`~pathlib.Path` if a file can be created there.
 
     Checks only what can be known before writing (so that a long computation is not wasted):
@@ -55,6 +59,9 @@ def check_target(path, error: type[WriteError] = WriteError) -> Path:
     path : str or os.PathLike
     error : type
         The :class:`WriteError` subclass to raise.
+    what : str
+        What the file is, for messages (``"the recording"``: "cannot write the recording
+        'x.rrd': ...").
 
     Raises
     ------
@@ -67,10 +74,10 @@ def check_target(path, error: type[WriteError] = WriteError) -> Path:
         raise TypeError(f"path must be a str or os.PathLike, got {type(path).__name__}")
     path = Path(path)
     if path.is_dir():
-        raise error(f"cannot write {str(path)!r}: it is a directory")
+        raise error(f"cannot write {_name(path, what)}: it is a directory")
     if not path.parent.is_dir():
         raise error(
-            f"cannot write {str(path)!r}: directory {str(path.parent)!r} does not exist"
+            f"cannot write {_name(path, what)}: directory {str(path.parent)!r} does not exist"
         )
     return path
 
@@ -90,7 +97,7 @@ def _sync(tmp: Path) -> None:
 
 
 @contextlib.contextmanager
-def atomic_path(path, *, error: type[WriteError] = WriteError):
+def atomic_path(path, *, error: type[WriteError] = WriteError, what: str = ""):
     """Yield a temporary path to write; on success it replaces ``path`` atomically.
 
     Parameters
@@ -99,6 +106,8 @@ def atomic_path(path, *, error: type[WriteError] = WriteError):
         The target. Its directory must exist.
     error : type
         The :class:`WriteError` subclass raised on failure (e.g. a recorder's own).
+    what : str
+        What the file is, for messages (see :func:`check_target`).
 
     Yields
     ------
@@ -112,21 +121,23 @@ def atomic_path(path, *, error: type[WriteError] = WriteError):
         place; the message names ``path``. Other exceptions from the body propagate
         unchanged. Either way the temporary file is removed and ``path`` is untouched.
     """
-    target = check_target(path, error)
+    target = check_target(path, error, what)
     tmp = _temporary(target)
     try:
         yield tmp
         _sync(tmp)
         os.replace(tmp, target)
     except OSError as exc:
-        raise error(f"cannot write {str(target)!r}: {_reason(exc)}") from None
+        raise error(f"cannot write {_name(target, what)}: {_reason(exc)}") from None
     finally:
         with contextlib.suppress(FileNotFoundError):
             os.remove(tmp)
 
 
 @contextlib.contextmanager
-def atomic_write(path, mode: str = "w", *, error: type[WriteError] = WriteError, **open_kwargs):
+def atomic_write(
+    path, mode: str = "w", *, error: type[WriteError] = WriteError, what: str = "", **open_kwargs
+):
     """Yield an open file; when the block ends without error it becomes ``path`` atomically.
 
     Parameters
@@ -137,6 +148,8 @@ def atomic_write(path, mode: str = "w", *, error: type[WriteError] = WriteError,
         A writing mode of :func:`open`.
     error : type
         The :class:`WriteError` subclass raised on failure.
+    what : str
+        What the file is, for messages (see :func:`check_target`).
     **open_kwargs
         Passed to :func:`open` (``encoding``, ``newline``, ...).
 
@@ -153,5 +166,5 @@ def atomic_write(path, mode: str = "w", *, error: type[WriteError] = WriteError,
     """
     if mode not in ("w", "wb", "wt"):
         raise ValueError(f"mode must be 'w', 'wb' or 'wt', got {mode!r}")
-    with atomic_path(path, error=error) as tmp, open(tmp, mode, **open_kwargs) as f:
+    with atomic_path(path, error=error, what=what) as tmp, open(tmp, mode, **open_kwargs) as f:
         yield f

@@ -1,26 +1,50 @@
-"""Figures of height functions and of cone-fan maps over a 2-D shape space (matplotlib)."""
+"""Figures of height functions and of cone-fan maps over a 2-D shape space (matplotlib).
+
+Maps over a regular grid are drawn as images (memory of the figure ~ the grid, not a mesh of
+polygons); :func:`fan_maps` reduces the fans of a large grid block by block, so memory grows
+only with the maps themselves, and refuses grids whose maps exceed :data:`MAX_MAP_BYTES`.
+"""
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 from matplotlib.figure import Figure  # no pyplot: no global figure state, any backend
 
-from analysis.height import HeightFunctions
+from analysis.height import HeightFunctions, fan_grid
 from finsler import FanGrid
+from finsler.validation import as_float_array, as_int
 
-from .plots import pattern_label
+from .plots import asymmetric_channels, pattern_label
 
-__all__ = ["plot_fan_maps", "plot_height_functions"]
+__all__ = ["MAX_MAP_BYTES", "FanMaps", "fan_maps", "plot_fan_maps", "plot_height_functions"]
 
 
 _COMPONENTS = ("x", "y", r"\theta")
+MAX_MAP_BYTES = 2**30
+"""Largest fan maps :func:`fan_maps` computes (sector counts and pattern fractions, bytes)."""
+# Shape-velocity states solved per block of shapes (shapes x directions): a few MB.
+_BLOCK_STATES = 1 << 16
+
+
+def _uniform(axis):
+    step = np.diff(axis)
+    return axis.size > 1 and np.allclose(step, step[0], rtol=1e-9, atol=0) and step[0] > 0
 
 
 def _image(ax, hf_axes, values, title, cmap="RdBu_r", symmetric=True):
-    a1, a2 = hf_axes
+    a1, a2 = (np.asarray(a, dtype=float) for a in hf_axes)
     vmax = float(np.max(np.abs(values))) if symmetric else None
     kwargs = {"vmin": -vmax, "vmax": vmax} if symmetric and vmax > 0 else {}
-    im = ax.pcolormesh(a1, a2, values.T, shading="auto", cmap=cmap, **kwargs)
+    if _uniform(a1) and _uniform(a2):
+        h1, h2 = 0.5 * (a1[1] - a1[0]), 0.5 * (a2[1] - a2[0])
+        extent = (a1[0] - h1, a1[-1] + h1, a2[0] - h2, a2[-1] + h2)
+        im = ax.imshow(
+            values.T, origin="lower", extent=extent, interpolation="nearest", cmap=cmap, **kwargs
+        )
+    else:
+        im = ax.pcolormesh(a1, a2, values.T, shading="auto", cmap=cmap, **kwargs)
     ax.set_xlabel(r"$\alpha_1$")
     ax.set_ylabel(r"$\alpha_2$")
     ax.set_title(title, fontsize=9)
@@ -72,13 +96,93 @@ def plot_height_functions(hf: HeightFunctions, component: int = 0, title: str = 
     return fig
 
 
-def plot_fan_maps(fan: FanGrid, alpha1, alpha2, title: str = ""):
+@dataclass(frozen=True)
+class FanMaps:
+    """What the fan maps show at each shape of a grid ``[n1, n2]``.
+
+    Attributes
+    ----------
+    n_sectors : ndarray of int, shape=[n1, n2]
+        Number of cones of the fan.
+    fractions : ndarray, shape=[n1, n2, 2**n_asym]
+        Fraction of shape-velocity directions with each sign pattern (code ``c`` has
+        direction-dependent channel ``j`` backward when bit ``j`` is set); sums to 1.
+    """
+
+    n_sectors: np.ndarray
+    fractions: np.ndarray
+
+    @property
+    def n_asym(self) -> int:
+        """Number of direction-dependent channels."""
+        return int(self.fractions.shape[-1]).bit_length() - 1
+
+    @classmethod
+    def of(cls, fan: FanGrid) -> FanMaps:
+        """The maps of a computed :class:`~finsler.FanGrid`."""
+        if not isinstance(fan, FanGrid):
+            raise TypeError(f"fan must be a FanGrid, got {type(fan).__name__}")
+        return cls(fan.n_sectors, fan.pattern_measure() / (2 * np.pi))
+
+
+def fan_maps(system, alpha1, alpha2, resolution: int = 256) -> FanMaps:
+    """The fan maps of ``system`` on the grid ``alpha1 × alpha2``, in bounded memory.
+
+    The same values as ``FanMaps.of(analysis.height.fan_grid(system, grid, resolution))``,
+    computed a block of grid rows at a time, so that memory is that of the maps themselves
+    (the full :class:`~finsler.FanGrid` holds every sector's map and pattern).
+
+    Parameters
+    ----------
+    system : AbstractDissipativeLocomotor
+        With ``shape_dim == 2``.
+    alpha1, alpha2 : array_like, shape=[n1], [n2]
+    resolution : int
+        Sampled directions per shape, as in :func:`analysis.height.fan_grid`.
+
+    Returns
+    -------
+    FanMaps
+
+    Raises
+    ------
+    ValueError
+        The maps would exceed :data:`MAX_MAP_BYTES` (the message gives the estimate), or
+        bad axes.
+    """
+    a1 = as_float_array(alpha1, "alpha1")
+    a2 = as_float_array(alpha2, "alpha2")
+    for name, axis in (("alpha1", a1), ("alpha2", a2)):
+        if axis.ndim != 1 or axis.size < 1:
+            raise ValueError(f"{name} must be a non-empty 1-D array, got shape {axis.shape}")
+    resolution = as_int(resolution, "resolution", 8)
+    n_codes = 2 ** asymmetric_channels(system).size
+    size = a1.size * a2.size * (n_codes + 1) * 8
+    if size > MAX_MAP_BYTES:
+        raise ValueError(
+            f"fan maps on a {a1.size}x{a2.size} grid with {n_codes} patterns would take about "
+            f"{size / 1e9:.3g} GB (limit {MAX_MAP_BYTES / 1e9:.3g} GB): use fewer points"
+        )
+    n_sectors = np.empty((a1.size, a2.size), dtype=int)
+    fractions = np.empty((a1.size, a2.size, n_codes))
+    rows = max(1, _BLOCK_STATES // (resolution * a2.size))
+    for start in range(0, a1.size, rows):
+        block = a1[start : start + rows]
+        grid = np.stack(np.meshgrid(block, a2, indexing="ij"), axis=-1)
+        maps = FanMaps.of(fan_grid(system, grid, resolution))
+        n_sectors[start : start + rows] = maps.n_sectors
+        fractions[start : start + rows] = maps.fractions
+    return FanMaps(n_sectors, fractions)
+
+
+def plot_fan_maps(fan, alpha1, alpha2, title: str = ""):
     """Maps of the fan over a 2-D grid: number of sectors, and where each pattern occurs.
 
     Parameters
     ----------
-    fan : FanGrid
-        Batch ``[n1, n2]`` on the grid ``alpha1 × alpha2``.
+    fan : FanGrid or FanMaps
+        On the grid ``alpha1 × alpha2`` (batch ``[n1, n2]``); for large grids compute
+        :func:`fan_maps` (bounded memory) rather than a full :class:`~finsler.FanGrid`.
     alpha1, alpha2 : array_like
     title : str
 
@@ -86,27 +190,28 @@ def plot_fan_maps(fan: FanGrid, alpha1, alpha2, title: str = ""):
     -------
     matplotlib.figure.Figure
         First panel: sector count; then one panel per pattern with the fraction of
-        shape-velocity directions that use it.
+        shape-velocity directions that use it. A system without direction-dependent drag
+        has one pattern, used by every direction.
     """
-    if not isinstance(fan, FanGrid):
-        raise TypeError(f"fan must be a FanGrid, got {type(fan).__name__}")
-    measure = fan.pattern_measure() / (2 * np.pi)
-    n_asym = fan.patterns.shape[-1]
-    n_pan = 1 + measure.shape[-1]
+    maps = fan if isinstance(fan, FanMaps) else FanMaps.of(fan)
+    n_asym = maps.n_asym
+    n_codes = maps.fractions.shape[-1]
+    n_pan = 1 + n_codes
     cols = min(n_pan, 5)
     rows = -(-n_pan // cols)
     fig = Figure(figsize=(3.6 * cols, 3.2 * rows), layout="constrained")
     axes = fig.subplots(rows, cols)
     axes = np.atleast_1d(axes).ravel()
     axes_ = (np.asarray(alpha1), np.asarray(alpha2))
-    _image(axes[0], axes_, fan.n_sectors, "number of sectors", cmap="viridis", symmetric=False)
-    for code in range(measure.shape[-1]):
-        bits = [(code >> j) & 1 for j in range(n_asym)]
+    _image(axes[0], axes_, maps.n_sectors, "number of sectors", cmap="viridis", symmetric=False)
+    for code in range(n_codes):
+        bits = np.array([(code >> j) & 1 for j in range(n_asym)], dtype=bool)
+        label = pattern_label(bits) if n_asym else "reversible (one pattern)"
         _image(
             axes[code + 1],
             axes_,
-            measure[..., code],
-            f"{pattern_label(np.array(bits, dtype=bool))}: fraction of directions",
+            maps.fractions[..., code],
+            f"{label}: fraction of directions",
             cmap="magma",
             symmetric=False,
         )

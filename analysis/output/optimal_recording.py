@@ -17,15 +17,13 @@ The final gait's motion goes to a second file through :func:`analysis.output.rec
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import rerun as rr
 
 from analysis.integrate import trajectory
 from analysis.optimal.extract import level_set_loops
 from analysis.optimal.result import OptimalGait
-from analysis.output.recording import record_runs
+from analysis.output.recording import check_recording_path, record_runs, recording_file
 
 __all__ = ["record_optimisation"]
 
@@ -56,44 +54,49 @@ def record_optimisation(result: OptimalGait, system, path, motion_path=None):
         A 2-D result.
     system : LinkChain
     path : str or os.PathLike
-        The optimisation log, ending in ``.rrd``.
+        The optimisation log, ending in ``.rrd``; written atomically (a failure leaves no
+        file behind).
     motion_path : str or os.PathLike, optional
         Where to write the motion of the extracted and the refined gait.
 
     Returns
     -------
     list of pathlib.Path
+
+    Raises
+    ------
+    analysis.output.recording.RecordingError
+        A file cannot be written (checked for both paths before anything is written).
     """
     if result.u is None or result.data is None:
         raise ValueError("record_optimisation needs a 2-D result (with u and data)")
-    path = Path(path)
-    if path.suffix != ".rrd":
-        raise ValueError(f"path must end in .rrd, got {str(path)!r}")
+    path = check_recording_path(path)
+    if motion_path is not None:
+        check_recording_path(motion_path)
     grid = result.grid
-    rec = rr.RecordingStream("finsler-locomotion-optimal")
-    rec.save(path)
-    height = result.data.height()
-    rec.log(
-        "shape_space/height", rr.Image(_colour(height.T[::-1], np.abs(height).max())), static=True
-    )
-    for name, gait in (("final", result.gait), ("refined", result.refined_gait)):
-        pts = _pixels(gait(np.linspace(0, gait.period, 400)), grid)
-        rec.log(f"shape_space/{name}", rr.LineStrips2D([pts]), static=True)
-    for k, step in enumerate(result.history):
-        rec.set_time("step", sequence=k)
-        rec.log("optimisation/lambda", rr.Scalars(step.lam))
-        rec.log("optimisation/phi", rr.Scalars(step.phi))
-        if step.length > 0:
-            rec.log("optimisation/ratio", rr.Scalars(step.displacement / step.length))
-        rec.log("optimisation/bound", rr.Scalars(result.bound))
-        rec.log("optimisation/extracted", rr.Scalars(result.first_order_value))
-        top = max(float(step.u.max()), 1e-300)
-        rec.log("shape_space/u", rr.Image((255 * step.u.T[::-1] / top).astype(np.uint8)))
-        loops = level_set_loops(step.u, grid, step.orientation, levels=(0.5,))
-        strips = [_pixels(g(np.linspace(0, g.period, 200)), grid) for _, g in loops]
-        rec.log("shape_space/loop", rr.LineStrips2D(strips))
-    rec.flush()
-    rec.disconnect()
+    with recording_file(path, "finsler-locomotion-optimal") as rec:
+        height = result.data.height()
+        rec.log(
+            "shape_space/height",
+            rr.Image(_colour(height.T[::-1], np.abs(height).max())),
+            static=True,
+        )
+        for name, gait in (("final", result.gait), ("refined", result.refined_gait)):
+            pts = _pixels(gait(np.linspace(0, gait.period, 400)), grid)
+            rec.log(f"shape_space/{name}", rr.LineStrips2D([pts]), static=True)
+        for k, step in enumerate(result.history):
+            rec.set_time("step", sequence=k)
+            rec.log("optimisation/lambda", rr.Scalars(step.lam))
+            rec.log("optimisation/phi", rr.Scalars(step.phi))
+            if step.length > 0:
+                rec.log("optimisation/ratio", rr.Scalars(step.displacement / step.length))
+            rec.log("optimisation/bound", rr.Scalars(result.bound))
+            rec.log("optimisation/extracted", rr.Scalars(result.first_order_value))
+            top = max(float(step.u.max()), 1e-300)
+            rec.log("shape_space/u", rr.Image((255 * step.u.T[::-1] / top).astype(np.uint8)))
+            loops = level_set_loops(step.u, grid, step.orientation, levels=(0.5,))
+            strips = [_pixels(g(np.linspace(0, g.period, 200)), grid) for _, g in loops]
+            rec.log("shape_space/loop", rr.LineStrips2D(strips))
     written = [path]
     if motion_path is not None:
         runs = {"extracted": trajectory(system, result.gait)}

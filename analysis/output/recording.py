@@ -34,6 +34,7 @@ written atomically (:mod:`analysis.files`).
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import os
 import re
@@ -61,7 +62,15 @@ from analysis.output.plots import (
 )
 from finsler import se2
 
-__all__ = ["MAX_BYTES", "RecordingError", "estimate_bytes", "record_runs", "record_trajectory"]
+__all__ = [
+    "MAX_BYTES",
+    "RecordingError",
+    "check_recording_path",
+    "estimate_bytes",
+    "record_runs",
+    "record_trajectory",
+    "recording_file",
+]
 
 _PIECE_RGB = {SMOOTH: (31, 119, 180), ROUGH: (140, 86, 75)}
 _REVERSIBLE_RGB = (115, 115, 115)
@@ -81,12 +90,48 @@ class RecordingError(WriteError):
     """The recording could not be written to ``path``; nothing computed was lost."""
 
 
-def _check_target(path) -> Path:
+def check_recording_path(path) -> Path:
+    """``path`` as a Path if a recording can be written there (checked before any work).
+
+    Raises
+    ------
+    TypeError
+        ``path`` is not a str or os.PathLike.
+    ValueError
+        ``path`` does not end in ``.rrd``.
+    RecordingError
+        Its directory does not exist, or it is a directory.
+    """
     if not isinstance(path, (str, os.PathLike)):
         raise TypeError(f"path must be a str or os.PathLike, got {type(path).__name__}")
     if Path(path).suffix != ".rrd":
         raise ValueError(f"path must end in .rrd (rerun's file format), got {str(path)!r}")
-    return check_target(path, RecordingError)
+    return check_target(path, RecordingError, "the recording")
+
+
+@contextlib.contextmanager
+def recording_file(path, application_id, *, recording_id=None, default_blueprint=None):
+    """A rerun recording stream saving to ``path``, written atomically.
+
+    The stream saves to a temporary file next to ``path``; when the block ends it is flushed,
+    closed and moved into place. On any failure nothing is left behind and rerun's I/O errors
+    become a :class:`RecordingError` naming ``path``.
+
+    Yields
+    ------
+    rerun.RecordingStream
+    """
+    target = check_recording_path(path)
+    with atomic_path(target, error=RecordingError, what="the recording") as tmp:
+        rec = rr.RecordingStream(application_id, recording_id=recording_id)
+        try:
+            rec.save(tmp, default_blueprint=default_blueprint)
+            yield rec
+            rec.flush()
+        except RuntimeError as exc:  # rerun reports I/O failures as RuntimeError
+            raise OSError(str(exc)) from None
+        finally:
+            rec.disconnect()  # closes the file, also after a failure (then it is removed)
 
 
 def _check_trajectory(trajectory, system):
@@ -177,9 +222,10 @@ def _n_samples(run, periods):
 def estimate_bytes(runs, system, periods: int = 1) -> int:
     """Estimated size of :func:`record_runs`'s file (uncompressed payload, bytes).
 
-    Counts what is logged per sample (time index, the pieces of the body as ``float32``
-    points with colours, the body-frame arrow, every scalar series, the motility point) and
-    the static parts; rerun's compression can only make the file smaller.
+    Counts what is logged per sample (row id and time of every entity, the pieces of the
+    body as ``float32`` points with colours, the body-frame arrow, every scalar series, the
+    motility point) and the path; the file's small fixed overhead (blueprint, curves, summary)
+    is left out.
 
     Parameters
     ----------
@@ -196,11 +242,14 @@ def estimate_bytes(runs, system, periods: int = 1) -> int:
     for trajectory in runs.values():
         pieces = body_pieces(system, trajectory.alpha[:1]).shape[-3]
         series = 3 + 1 + 2 * system.shape_dim + trajectory.pattern.shape[-1]
+        motility_points = 3 if system.shape_dim == 1 else 0
+        entities = 2 + series + motility_points
         per_sample = (
-            (8 + 8 + pieces * (16 + 4 + 4))  # links: time, list offset, strips and colours
-            + (8 + 16)  # body frame: time, origin and vector (float32)
-            + series * (8 + 8)  # scalars: time and value
-            + (3 * (8 + 8) if system.shape_dim == 1 else 0)  # motility points
+            entities * (16 + 8)  # every entity's row id and time
+            + (8 + pieces * (16 + 4 + 4))  # links: list offset, strips and colours
+            + 16  # body frame: origin and vector (float32)
+            + series * 8  # scalars
+            + motility_points * 8
         )
         samples = periods * (trajectory.t.shape[0] - 1) + 1
         total += samples * per_sample + 8 * min(samples, _PATH_POINTS)
@@ -213,40 +262,38 @@ def _check_size(runs, system, periods, target, max_bytes):
         raise ValueError(f"max_bytes must be a positive integer, got {max_bytes!r}")
     size = estimate_bytes(runs, system, periods)
     samples = sum(periods * (tr.t.shape[0] - 1) + 1 for tr in runs.values())
-    what = f"the recording {str(target)!r} ({samples} samples, {periods} period(s))"
+    what = f"about {size / 1e9:.3g} GB ({samples} samples, {periods} period(s))"
     if size > max_bytes:
         raise ValueError(
-            f"{what} would take about {size / 1e9:.3g} GB, more than max_bytes = "
+            f"the recording {str(target)!r} would take {what}, more than max_bytes = "
             f"{max_bytes / 1e9:.3g} GB (the viewer loads all of it into memory): record "
             f"fewer periods or samples"
         )
     free = shutil.disk_usage(target.parent).free
     if size > free:
         raise RecordingError(
-            f"{what} would take about {size / 1e9:.3g} GB; only {free / 1e9:.3g} GB are free "
-            f"in {str(target.parent)!r}"
+            f"cannot write the recording {str(target)!r}: it would take {what}, and only "
+            f"{free / 1e9:.3g} GB are free in {str(target.parent)!r}"
         )
 
 
 def _blocks(run, periods):
-    """Sample indices, period numbers and period start poses, block by block.
+    r"""Sample indices, period numbers and period start poses, block by block.
 
     Every period's last sample is the next one's first, so it is sent only at the very end.
+    Period ``k`` starts at :math:`\Delta g^k = \exp(k \log \Delta g)` (a one-parameter
+    subgroup), computed directly rather than by ``k`` products.
     """
     n = run.period.t.size
     per_block = max(1, _BLOCK_SAMPLES // (n - 1))
-    start = np.zeros(3)
+    twist = se2.log(run.net)
     for first in range(0, periods, per_block):
         last = min(periods, first + per_block)
         k = np.repeat(np.arange(first, last), n - 1)
         idx = np.tile(np.arange(n - 1), last - first)
         if last == periods:
             k, idx = np.append(k, periods - 1), np.append(idx, n - 1)
-        starts = np.empty((last - first, 3))
-        for j in range(last - first):
-            starts[j] = start
-            start = se2.compose(start, run.net)
-        yield idx, k, starts[k - first]
+        yield idx, k, se2.exp(k[:, None] * twist)
 
 
 def _entity(prefix, path):
@@ -330,7 +377,7 @@ def _log_run(rec, prefix, system, run, periods, n_curve):
             e("world/links"),
             indexes=index,
             columns=rr.LineStrips2D.columns(
-                strips=list(world.reshape(n * k_pieces, 2, 2)),
+                strips=world.reshape(n * k_pieces, 2, 2),  # an array: rerun's fast path
                 colors=run.colours[idx].reshape(n * k_pieces, 3),
             ).partition([k_pieces] * n),
         )
@@ -352,6 +399,7 @@ def _log_run(rec, prefix, system, run, periods, n_curve):
                         positions=np.c_[tr.alpha[idx, 0], scales[c] * run.active_motility[idx, c]]
                     ),
                 )
+        rec.flush()  # let the file catch up, so rerun's queue does not grow with the run
         keep = (sent + np.arange(n)) % stride == 0
         path.append(g[keep, :2])
         sent += n
@@ -442,7 +490,7 @@ def record_runs(
         For a path not ending in ``.rrd``, a bad run name, a trajectory that does not fit
         the system, a system that cannot be drawn, or an estimate above ``max_bytes``.
     """
-    target = _check_target(path)
+    target = check_recording_path(path)
     if not isinstance(runs, Mapping) or not runs:
         raise TypeError("runs must be a non-empty mapping of run name to Trajectory")
     for key in runs:
@@ -456,17 +504,13 @@ def record_runs(
         _check_trajectory(trajectory, system)
     _check_size(runs, system, periods, target, max_bytes)
     prepared = {k: _prepare(system, tr) for k, tr in runs.items()}
-    with atomic_path(target, error=RecordingError) as tmp:
-        try:
-            rec = rr.RecordingStream(application_id, recording_id=recording_id)
-            rec.save(tmp, default_blueprint=_blueprint(list(prepared), system.shape_dim == 1))
-            rec.send_recording_name(name)
-            for prefix, run in prepared.items():
-                _log_run(rec, prefix, system, run, periods, n_curve)
-            rec.flush()
-            rec.disconnect()
-        except RuntimeError as exc:  # rerun reports I/O failures as RuntimeError
-            raise OSError(str(exc)) from None
+    blueprint = _blueprint(list(prepared), system.shape_dim == 1)
+    with recording_file(
+        target, application_id, recording_id=recording_id, default_blueprint=blueprint
+    ) as rec:
+        rec.send_recording_name(name)
+        for prefix, run in prepared.items():
+            _log_run(rec, prefix, system, run, periods, n_curve)
     return target
 
 
