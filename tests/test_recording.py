@@ -6,6 +6,7 @@ the length-weighted centre of the links, which for the ``com-mean`` body frame m
 logged body-frame pose.
 """
 
+import os
 import re
 import subprocess
 import sys
@@ -20,11 +21,46 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from analysis import SineGait, trajectory
-from analysis.output.recording import RecordingError, record_runs, record_trajectory
+from analysis.output import recording
+from analysis.output.recording import (
+    RecordingError,
+    estimate_bytes,
+    record_runs,
+    record_trajectory,
+)
 from finsler import se2
-from systems import scaled_three_link, scaled_two_link, viscous_two_link
+from systems import (
+    LinkChain,
+    ScaledDrag,
+    ViscousDrag,
+    scaled_three_link,
+    scaled_two_link,
+    viscous_two_link,
+)
 
 NS = 1e9  # rerun stores durations in nanoseconds
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def finsler(*args, cwd):
+    """The installed command's entry point, run as a user would (a fresh process)."""
+    code = "import sys; from analysis.app.cli import main; sys.exit(main(sys.argv[1:]))"
+    return subprocess.run(
+        [sys.executable, "-c", code, *args],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=300,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+    )
+
+
+def verify(path):
+    """`rerun rrd verify`: the viewer's own loader reads and interprets every chunk."""
+    cli = Path(sys.executable).with_name("rerun")
+    assert cli.exists(), f"rerun CLI (installed by rerun-sdk) missing at {cli}"
+    done = subprocess.run([str(cli), "rrd", "verify", str(path)], capture_output=True, timeout=120)
+    assert done.returncode == 0, done.stderr.decode()
 
 
 def read_recording(path):
@@ -272,10 +308,155 @@ def test_recorded_pose_after_k_periods_is_the_k_th_power(amplitude, offset, peri
 
 
 def test_viewer_loader_accepts_the_file(scaled_run, tmp_path):
-    """`rerun rrd verify`: the viewer's own loader reads and interprets every chunk."""
-    cli = Path(sys.executable).with_name("rerun")
-    assert cli.exists(), f"rerun CLI (installed by rerun-sdk) missing at {cli}"
     system, traj = scaled_run
-    path = record_runs({"a": traj, "b": traj}, system, tmp_path / "v.rrd", periods=2)
-    done = subprocess.run([str(cli), "rrd", "verify", str(path)], capture_output=True, timeout=120)
-    assert done.returncode == 0, done.stderr.decode()
+    verify(record_runs({"a": traj, "b": traj}, system, tmp_path / "v.rrd", periods=2))
+
+
+# ---------------------------------------------------------------- per-link drag of mixed kinds
+MIXED = LinkChain([1 / 3] * 3, [ScaledDrag(1, 4, 2), ViscousDrag(1, 2), ScaledDrag(1, 4, 2)])
+MIXED_GAIT = SineGait([0.8, 0.8], phase=[0.0, np.pi / 2])
+
+
+def test_mixed_drag_chain_colours_each_link_by_its_own_sliding(tmp_path):
+    """Reference: the sign of each link's own longitudinal velocity (LinkChain.link_velocities),
+    not the trajectory's pattern; the viscous middle link is drawn as reversible (grey)."""
+    traj = trajectory(MIXED, MIXED_GAIT, n_samples=25)
+    assert traj.pattern.shape == (25, 2)  # links 0 and 2 only have direction-dependent drag
+    rec = read_recording(record_trajectory(traj, MIXED, tmp_path / "mixed.rrd"))
+    colours = np.array(rec["/world/links"][1].column("LineStrips2D:colors").to_pylist())
+    backward = MIXED.link_velocities(traj.alpha, traj.alpha_dot)[..., 0] < 0
+    brown, blue = (
+        (140 << 24) | (86 << 16) | (75 << 8) | 255,
+        (31 << 24) | (119 << 16) | (180 << 8) | 255,
+    )
+    grey = (115 << 24) | (115 << 16) | (115 << 8) | 255
+    for link in (0, 2):
+        np.testing.assert_array_equal(colours[:, link], np.where(backward[:, link], brown, blue))
+        np.testing.assert_array_equal(
+            scalars(rec[f"/drag_pattern/link_{link}"][1]), backward[:, link].astype(float)
+        )
+    assert np.all(colours[:, 1] == grey)
+    assert "/drag_pattern/link_1" not in rec
+
+
+def test_mixed_drag_chain_from_a_config_file_records(tmp_path):
+    """The command line: the results, the recording (rerun's own verifier), exit 0."""
+    config = tmp_path / "perlink.toml"
+    config.write_text(
+        "[system]\n"
+        "link_lengths = [0.3333333333333333, 0.3333333333333333, 0.3333333333333333]\n"
+        "drag = [\n"
+        "  { forward = 1.0, backward = 4.0, lateral = 2.0 },\n"
+        "  { longitudinal = 1.0, lateral = 2.0 },\n"
+        "  { forward = 1.0, backward = 4.0, lateral = 2.0 },\n"
+        "]\n"
+    )
+    out = finsler("gait", str(config), "--rrd", str(tmp_path / "run.rrd"), cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    assert "displacement:" in out.stdout and "wrote" in out.stdout
+    verify(tmp_path / "run.rrd")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["perlink.toml", "run.rrd"]
+
+
+# ---------------------------------------------------------------- atomic writes
+def test_failure_mid_recording_leaves_nothing(scaled_run, tmp_path, monkeypatch):
+    system, traj = scaled_run
+    real = rr.RecordingStream.send_columns
+    calls = []
+
+    def full_after_some(self, *args, **kwargs):
+        calls.append(1)
+        if len(calls) > 3:  # some data went out, then the disk is full
+            raise RuntimeError("Failed to write: No space left on device")
+        return real(self, *args, **kwargs)
+
+    monkeypatch.setattr(rr.RecordingStream, "send_columns", full_after_some)
+    with pytest.raises(RecordingError, match=r"cannot write the recording '.*x\.rrd'.*No space"):
+        record_trajectory(traj, system, tmp_path / "x.rrd", periods=3)
+    assert len(calls) == 4
+    assert not list(tmp_path.iterdir())  # neither the target nor a temporary file
+
+
+def test_failure_at_the_final_flush_leaves_nothing(scaled_run, tmp_path, monkeypatch):
+    import errno
+    import os
+
+    system, traj = scaled_run
+
+    def full(fd):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(os, "fsync", full)
+    with pytest.raises(RecordingError, match="x.rrd"):
+        record_trajectory(traj, system, tmp_path / "x.rrd")
+    assert not list(tmp_path.iterdir())
+
+
+# ---------------------------------------------------------------- size: estimate, refusal, memory
+def test_estimate_bounds_the_file_size(scaled_run, tmp_path):
+    """The estimate is an upper bound of the written file, and not a loose one (within 2x)."""
+    system, traj = scaled_run
+    for periods in (1, 40):
+        size = record_trajectory(traj, system, tmp_path / f"{periods}.rrd", periods=periods)
+        actual = size.stat().st_size
+        estimate = estimate_bytes({"": traj}, system, periods)
+        assert actual <= estimate <= 2 * actual, (periods, actual, estimate)
+
+
+def test_too_large_recording_is_refused_before_any_file(scaled_run, tmp_path, monkeypatch):
+    system, traj = scaled_run
+    with pytest.raises(ValueError, match=r"would take about .* GB .*more than max_bytes"):
+        record_trajectory(traj, system, tmp_path / "x.rrd", periods=10**6)
+    with pytest.raises(ValueError, match="max_bytes"):
+        record_trajectory(traj, system, tmp_path / "x.rrd", periods=10, max_bytes=10**4)
+
+    class Usage:
+        free = 1000
+
+    monkeypatch.setattr(recording.shutil, "disk_usage", lambda path: Usage)
+    with pytest.raises(RecordingError, match=r"only 1e-06 GB are free"):
+        record_trajectory(traj, system, tmp_path / "x.rrd")
+    assert not list(tmp_path.iterdir())
+
+
+def test_cli_refuses_a_million_periods_with_the_estimate(tmp_path):
+    out = finsler("gait", "scaled_two_link", "--rrd", "x.rrd", "--periods", "1000000", cwd=tmp_path)
+    assert out.returncode == 2, out.stderr
+    assert re.fullmatch(
+        r"finsler: error: the recording 'x.rrd' would take about \d+ GB .*\n", out.stderr
+    )
+    assert not list(tmp_path.iterdir())  # not even a hidden temporary file
+
+
+_PEAK_RSS = """
+import resource, sys
+from analysis import SineGait, trajectory
+from analysis.output.recording import record_trajectory
+from systems import scaled_two_link
+system = scaled_two_link()
+traj = trajectory(system, SineGait(0.5, offset=0.5), n_samples=241)
+record_trajectory(traj, system, sys.argv[1], periods=int(sys.argv[2]))
+print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)  # KiB on Linux
+"""
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="ru_maxrss is in KiB on Linux")
+def test_long_recordings_stream_in_bounded_memory(tmp_path):
+    """Peak memory of a 4000-period recording is that of a 400-period one: the whole run's
+    link segments alone (samples x 2 links x 4 floats) would add 55 MB."""
+    peaks = {}
+    for periods in (400, 4000):
+        out = subprocess.run(
+            [sys.executable, "-c", _PEAK_RSS, str(tmp_path / f"{periods}.rrd"), str(periods)],
+            capture_output=True,
+            text=True,
+            timeout=300,
+            env={**os.environ, "PYTHONPATH": str(ROOT)},
+        )
+        assert out.returncode == 0, out.stderr
+        peaks[periods] = int(out.stdout.split()[-1]) * 1024
+    unstreamed = (4000 - 400) * 240 * 2 * 4 * 8
+    assert peaks[4000] - peaks[400] < 0.25 * unstreamed, peaks
+    # Both files are complete: the size grows with the samples (10x, up to the fixed part).
+    sizes = [(tmp_path / f"{p}.rrd").stat().st_size for p in (400, 4000)]
+    assert 9.5 < sizes[1] / sizes[0] < 10.5, sizes

@@ -1,4 +1,10 @@
-r"""Reusable matplotlib figures for one-joint swimmers (the seed paper's Figs. 2–4).
+r"""Reusable matplotlib figures for one-joint swimmers (the seed paper's Figs. 2–4), and the
+drawing of any locomotor's body.
+
+A locomotor is drawn from its outline: :class:`DrawableBody` (one method, ``body_points``)
+states the contract for authors of new bodies; link chains are drawn from their links
+(:class:`SegmentedBody`). :func:`body_pieces` gives the straight pieces that every figure and
+recording draws, :func:`piece_slides` their drag colours.
 
 Every function draws on axes it is given and returns them; nothing here touches pyplot's
 global state, so the figures work under any backend (Agg included). The motility plots take
@@ -45,6 +51,7 @@ __all__ = [
     "plot_motility",
     "plot_quadrant_map",
     "plot_slope_field",
+    "plot_swimmer",
     "world_link_segments",
 ]
 
@@ -436,10 +443,31 @@ def _centre_of_mass(pieces):
     return np.einsum("...k,...kj->...j", w, pieces.mean(axis=-2)) / w.sum(axis=-1)[..., None]
 
 
-def _draw_swimmer(ax, system, alpha, alpha_dot, blur=0.15, n_blur=3):
-    """A swimmer sketch in its body frame: pieces coloured by drag, blur, arrow of motion."""
-    alpha = np.array([alpha])
-    direction = np.array([np.sign(alpha_dot)])
+def plot_swimmer(ax, system, alpha, alpha_dot, blur=0.15, n_blur=3):
+    r"""Sketch of any drawable locomotor in its body frame at one shape, moving.
+
+    The body (:func:`body_pieces`) is drawn with its pieces coloured by drag (blue: slides
+    forward, brown: backward, grey: no direction-dependent drag), ``n_blur`` faded copies at
+    its recent past shapes and poses, a black dot at the head end and a green arrow from the
+    length-weighted centre of the pieces in the direction that point moves.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    system : AbstractLocomotor and DrawableBody (or SegmentedBody)
+    alpha, alpha_dot : array_like, shape=[m]
+        The shape, and the shape velocity whose direction is drawn.
+    blur : float
+        Time step between the faded copies (for a unit shape velocity).
+    n_blur : int
+        Number of faded copies.
+
+    Returns
+    -------
+    Axes
+    """
+    alpha = as_float_array(alpha, "alpha", trailing=system.shape_dim)
+    direction = as_float_array(alpha_dot, "alpha_dot", trailing=system.shape_dim)
     xi = system.body_velocity(alpha, direction)
     steps = np.arange(n_blur, 0, -1)[:, None]
     past_alpha = alpha - steps * blur * direction
@@ -482,6 +510,7 @@ def _draw_swimmer(ax, system, alpha, alpha_dot, blur=0.15, n_blur=3):
     ax.set_ylim(-lim, lim)
     ax.set_aspect("equal")
     ax.axis("off")
+    return ax
 
 
 def plot_quadrant_map(
@@ -547,7 +576,7 @@ def plot_quadrant_map(
             x0 = 0.05 * alpha_dot_max if sd > 0 else -0.95 * alpha_dot_max
             y0 = 0.05 * alpha_max if sa > 0 else -0.95 * alpha_max
             inset = ax.inset_axes((x0, y0, w, h), transform=ax.transData)
-            _draw_swimmer(inset, system, sa * sketch_alpha, sd)
+            plot_swimmer(inset, system, [sa * sketch_alpha], [float(sd)])
             label = str(pattern_label(system.drag_pattern([sa * sketch_alpha], [float(sd)])))
             quadrants[(sd, sa)] = label
             style = PLUS_STYLE if sd > 0 else MINUS_STYLE

@@ -82,6 +82,8 @@ _NAME = re.compile(r"[A-Za-z0-9_-]+")
 _BLOCK_SAMPLES = 1 << 15
 # The static path of the body frame keeps at most this many points (every k-th sample).
 _PATH_POINTS = 200_000
+# Per run: blueprint, motility curves, summary, headers (measured: ~70 kB for 201 points).
+_STATIC_BYTES = 1 << 17
 MAX_BYTES = 2**30
 """Default largest recording (estimated bytes): the rerun viewer loads a whole file into memory."""
 
@@ -224,8 +226,9 @@ def estimate_bytes(runs, system, periods: int = 1) -> int:
 
     Counts what is logged per sample (row id and time of every entity, the pieces of the
     body as ``float32`` points with colours, the body-frame arrow, every scalar series, the
-    motility point) and the path; the file's small fixed overhead (blueprint, curves, summary)
-    is left out.
+    motility point), the path, and a fixed allowance per run for the blueprint, the motility
+    curves, the summary and the file's headers. An upper estimate: rerun's compression and
+    encoding make the file smaller.
 
     Parameters
     ----------
@@ -240,6 +243,7 @@ def estimate_bytes(runs, system, periods: int = 1) -> int:
     periods = _check_periods(periods)
     total = 0
     for trajectory in runs.values():
+        total += _STATIC_BYTES
         pieces = body_pieces(system, trajectory.alpha[:1]).shape[-3]
         series = 3 + 1 + 2 * system.shape_dim + trajectory.pattern.shape[-1]
         motility_points = 3 if system.shape_dim == 1 else 0
