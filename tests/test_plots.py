@@ -6,13 +6,16 @@ the shoelace area of the shaded polygon against a trapezoid integral of the same
 SE(2) identities for the Fig. 4(c) arc.
 """
 
+import matplotlib.image
 import numpy as np
 import pytest
 from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
 from matplotlib.quiver import Quiver
 
-from analysis import SineGait, compare_prediction, motility, trajectory
+from analysis import SineGait, compare_prediction, fan_grid, motility, trajectory
+from analysis.output import height_plots
+from analysis.output.height_plots import FanMaps, fan_maps, plot_fan_maps
 from analysis.output.plots import (
     pattern_label,
     plot_endpoint,
@@ -23,7 +26,14 @@ from analysis.output.plots import (
     world_link_segments,
 )
 from finsler import se2
-from systems import LinkChain, ScaledDrag, scaled_three_link, scaled_two_link, viscous_two_link
+from systems import (
+    LinkChain,
+    ScaledDrag,
+    purcell,
+    scaled_three_link,
+    scaled_two_link,
+    viscous_two_link,
+)
 
 
 def axes(n=1):
@@ -151,3 +161,60 @@ def test_bad_input():
         plot_quadrant_map(axes(), scaled_three_link())
     with pytest.raises(ValueError, match="a_plus must be finite"):
         plot_motility([axes()], alpha, np.full((5, 3), np.nan), components=[0])
+
+
+# ---------------------------------------------------------------- fan maps over a shape grid
+def test_pattern_label_without_direction_dependent_channels():
+    assert pattern_label(np.zeros(0, dtype=bool)) == "-"
+    np.testing.assert_array_equal(pattern_label(np.zeros((2, 3, 0), dtype=bool)), [["-"] * 3] * 2)
+
+
+def test_fan_maps_of_a_reversible_chain_have_one_pattern():
+    """Reversible drag: one cone everywhere, whose pattern every direction uses (fraction 1)."""
+    axis = np.linspace(-1.0, 1.0, 5)
+    grid = np.stack(np.meshgrid(axis, axis, indexing="ij"), axis=-1)
+    fig = plot_fan_maps(fan_grid(purcell(), grid), axis, axis, title="purcell")
+    first, second = [ax for ax in fig.axes if ax.get_images()]  # colour bars have none
+    assert second.get_title() == "reversible (one pattern): fraction of directions"
+    np.testing.assert_array_equal(second.get_images()[0].get_array(), np.ones((5, 5)))
+    np.testing.assert_array_equal(first.get_images()[0].get_array(), np.ones((5, 5)))
+    # A regular grid is drawn as an image whose pixels are centred on the grid points.
+    np.testing.assert_allclose(first.get_images()[0].get_extent(), [-1.25, 1.25, -1.25, 1.25])
+
+
+def test_fan_maps_in_blocks_equal_the_full_fan_grid(monkeypatch):
+    """Reference: FanMaps of one full fan_grid call; fan_maps computes it in several blocks."""
+    system = scaled_three_link()
+    a1, a2 = np.linspace(-1.2, 1.0, 7), np.linspace(-0.9, 1.3, 4)
+    grid = np.stack(np.meshgrid(a1, a2, indexing="ij"), axis=-1)
+    full = FanMaps.of(fan_grid(system, grid, resolution=64))
+    monkeypatch.setattr(height_plots, "_BLOCK_STATES", 2 * 64 * a2.size)  # 2 rows per block
+    blocks = fan_maps(system, a1, a2, resolution=64)
+    np.testing.assert_array_equal(blocks.n_sectors, full.n_sectors)
+    np.testing.assert_allclose(blocks.fractions, full.fractions, atol=1e-15)
+    np.testing.assert_allclose(blocks.fractions.sum(axis=-1), 1.0)
+    assert blocks.n_asym == 3 and blocks.fractions.shape == (7, 4, 8)
+    fig = plot_fan_maps(blocks, a1, a2)
+    assert len([ax for ax in fig.axes if ax.get_images()]) == 9  # sectors + 8 patterns
+
+
+def test_fan_maps_refuse_a_grid_too_large_before_computing():
+    axis = np.linspace(-1, 1, 20000)
+    with pytest.raises(
+        ValueError, match=r"20000x20000 grid with 8 patterns would take about 28.8 GB"
+    ):
+        fan_maps(scaled_three_link(), axis, axis)
+    with pytest.raises(TypeError, match="fan must be a FanGrid"):
+        plot_fan_maps(np.zeros((3, 3)), axis[:3], axis[:3])
+
+
+def test_cli_grid_plot_of_reversible_three_link_systems(tmp_path):
+    """`finsler connection purcell --points 9 --grid-plot fan.png`, and a reversible file."""
+    from analysis.app.cli import main
+
+    config = tmp_path / "viscous.toml"
+    config.write_text("[system]\nlink_lengths = [0.2, 0.5, 0.3]\n")  # viscous drag by default
+    for system in ("purcell", str(config)):
+        png = tmp_path / "fan.png"
+        assert main(["connection", system, "--points", "9", "--grid-plot", str(png)]) == 0
+        assert matplotlib.image.imread(png).ndim == 3
