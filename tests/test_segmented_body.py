@@ -272,3 +272,16 @@ def test_piece_slides_without_channels_are_reversible():
     np.testing.assert_array_equal(
         piece_slides(np.zeros((4, 0), dtype=bool), [-1, -1, -1]), np.full((4, 3), REVERSIBLE)
     )
+
+
+def test_the_readme_inchworm_is_recorded(tmp_path):
+    """The README's example outline is the one tested above (same pieces at every shape)."""
+    from readme_examples import readme_example
+
+    namespace = {}
+    exec(readme_example("new locomotor"), namespace)
+    worm = namespace["Inchworm"]()
+    alpha = np.array([[0.2], [-0.3]])
+    np.testing.assert_array_equal(body_pieces(worm, alpha), body_pieces(OutlinedInchworm(), alpha))
+    run = trajectory(worm, SineGait(0.4, offset=0.2), n_samples=9)
+    verify(record_trajectory(run, worm, tmp_path / "worm.rrd"))
