@@ -7,15 +7,10 @@ velocities v_x -/+ alpha_dot / 2 with v_x = |alpha_dot| (b - f) / (2 (b + f)), a
 colours documented in analysis.output.recording.
 """
 
-import subprocess
-import sys
-from pathlib import Path
-
 import numpy as np
-import pyarrow as pa
 import pytest
-import rerun as rr
 from matplotlib.figure import Figure
+from rerun_files import read_recording, verify
 
 from analysis import SineGait, record_trajectory, trajectory
 from analysis.output.plots import (
@@ -35,7 +30,6 @@ from finsler.testing import check_system
 from finsler.validation import as_float_array
 from systems import purcell, scaled_two_link
 
-NS = 1e9
 BROWN, BLUE, GREY = (140, 86, 75), (31, 119, 180), (115, 115, 115)  # as documented
 
 
@@ -46,25 +40,7 @@ def packed(rgb):
 
 def read(path):
     """Entity path -> table of all its rows, sorted by time."""
-    chunks = {}
-    for chunk in rr.chunk.RrdReader(path).stream():
-        chunks.setdefault(chunk.entity_path, []).append(chunk.to_record_batch())
-    out = {}
-    for entity, batches in chunks.items():
-        table = pa.concat_tables(
-            [pa.Table.from_batches([b]) for b in batches], promote_options="default"
-        )
-        if "t" in table.column_names:
-            table = table.take(np.argsort(table.column("t").cast(pa.int64()).to_numpy()))
-        out[entity] = table
-    return out
-
-
-def verify(path):
-    cli = Path(sys.executable).with_name("rerun")
-    assert cli.exists(), f"rerun CLI (installed by rerun-sdk) missing at {cli}"
-    done = subprocess.run([str(cli), "rrd", "verify", str(path)], capture_output=True, timeout=120)
-    assert done.returncode == 0, done.stderr.decode()
+    return {entity: table for entity, (_, table) in read_recording(path).items()}
 
 
 class PointPair(AbstractDissipativeLocomotor):

@@ -1,5 +1,4 @@
-r"""Reusable matplotlib figures for one-joint swimmers (the seed paper's Figs. 2–4), and the
-drawing of any locomotor's body.
+r"""Matplotlib figures: any locomotor's body, and one-joint swimmers (the paper's Figs. 2–4).
 
 A locomotor is drawn from its outline: :class:`DrawableBody` (one method, ``body_points``)
 states the contract for authors of new bodies; link chains are drawn from their links
@@ -213,15 +212,13 @@ def body_pieces(system, alpha, g=None) -> np.ndarray:
     ----------
     system : DrawableBody or SegmentedBody
         Its pieces join consecutive :meth:`~DrawableBody.body_points`, or are its links.
-    alpha : array_like, shape=[..., m]
-        Shapes.
-    g : array_like, shape=[..., 3], optional
-        World pose of the body frame at each shape; the body frame itself when omitted.
+    alpha, g : array_like, shape=[..., m] and [..., 3] (optional)
+        As in :func:`world_link_segments`.
 
     Returns
     -------
     ndarray, shape=[..., K, 2, 2]
-        ``[..., i, 0]`` is the tail end of piece ``i``, ``[..., i, 1]`` its head end.
+        Tail and head end of each piece ``i``, tail first.
     """
     check_drawable(system)
     if not isinstance(system, DrawableBody):
