@@ -9,6 +9,8 @@ colours documented in analysis.output.recording.
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from matplotlib.figure import Figure
 from rerun_files import read_recording, verify
 
@@ -131,21 +133,40 @@ def arc_chords(kappa, points):
     return 2 * np.sin(kappa * h / 2) / kappa, kappa * h
 
 
-def test_arc_pieces_are_chords_of_the_circle():
+@settings(max_examples=40, deadline=None)
+@given(
+    kappa=st.floats(-6.0, 6.0).filter(lambda k: abs(k) > 1e-3),
+    pose=st.tuples(st.floats(-5, 5), st.floats(-5, 5), st.floats(-4, 4)),
+)
+def test_arc_pieces_are_chords_of_the_circle(kappa, pose):
+    """Invariant: at any curvature and world pose the pieces are the equal chords of the
+    circle of curvature kappa, turning by kappa h, with the midpoint at the frame origin."""
     body = Arc()
-    kappa = np.array([[0.7], [-2.0], [3.0]])
-    g = np.array([[1.0, -2.0, 0.4], [0.0, 0.0, 0.0], [-3.0, 1.0, 2.5]])
-    pieces = body_pieces(body, kappa, g)
-    assert pieces.shape == (3, body.points - 1, 2, 2)
-    d = pieces[..., 1, :] - pieces[..., 0, :]
+    g = np.array(pose)
+    pieces = body_pieces(body, [kappa], g)
+    assert pieces.shape == (body.points - 1, 2, 2)
+    d = pieces[:, 1] - pieces[:, 0]
     chord, turn = arc_chords(kappa, body.points)
-    np.testing.assert_allclose(np.hypot(d[..., 0], d[..., 1]), np.broadcast_to(chord, (3, 32)))
-    angles = np.arctan2(d[..., 1], d[..., 0])
-    np.testing.assert_allclose(
-        se2.wrap_angle(np.diff(angles, axis=-1)), np.broadcast_to(turn, (3, 31))
-    )
-    np.testing.assert_allclose(pieces[:, 16, 0], g[:, :2], atol=1e-15)  # midpoint = frame
-    np.testing.assert_allclose(pieces[..., 1:, 0, :], pieces[..., :-1, 1, :])  # connected
+    np.testing.assert_allclose(np.hypot(d[:, 0], d[:, 1]), chord, rtol=1e-12)
+    angles = np.arctan2(d[:, 1], d[:, 0])
+    np.testing.assert_allclose(se2.wrap_angle(np.diff(angles)), turn, atol=1e-9)
+    np.testing.assert_allclose(pieces[16, 0], g[:2], atol=1e-12)  # midpoint = frame
+    np.testing.assert_allclose(pieces[1:, 0], pieces[:-1, 1], atol=1e-12)  # connected
+    centre = se2.transform_points(g, [0.0, 1.0 / kappa])  # the circle's centre in the world
+    radius = np.hypot(*(pieces[:, 0] - centre).T)
+    np.testing.assert_allclose(radius, 1.0 / abs(kappa), rtol=1e-9)
+
+
+def test_arc_pieces_are_batched():
+    body = Arc()
+    kappa = np.array([[0.7], [0.0], [3.0]])
+    g = np.array([[1.0, -2.0, 0.4], [0.0, 0.0, 0.0], [-3.0, 1.0, 2.5]])
+    batched = body_pieces(body, kappa, g)
+    for k in range(3):
+        np.testing.assert_allclose(batched[k], body_pieces(body, kappa[k], g[k]), atol=1e-15)
+    straight = batched[1]  # kappa = 0: the straight unit segment along x
+    np.testing.assert_allclose(straight[:, 0, 0], np.linspace(-0.5, 0.5, 33)[:-1], atol=1e-15)
+    np.testing.assert_array_equal(straight[..., 1], 0.0)
 
 
 def test_arc_is_drawn(tmp_path):
