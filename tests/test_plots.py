@@ -189,7 +189,7 @@ def test_fan_maps_in_blocks_equal_the_full_fan_grid(monkeypatch):
     grid = np.stack(np.meshgrid(a1, a2, indexing="ij"), axis=-1)
     full = FanMaps.of(fan_grid(system, grid, resolution=64))
     monkeypatch.setattr(height_plots, "_BLOCK_STATES", 2 * 64 * a2.size)  # 2 rows per block
-    blocks = fan_maps(system, a1, a2, resolution=64)
+    blocks = fan_maps(system, a1, a2)
     np.testing.assert_array_equal(blocks.n_sectors, full.n_sectors)
     np.testing.assert_allclose(blocks.fractions, full.fractions, atol=1e-15)
     np.testing.assert_allclose(blocks.fractions.sum(axis=-1), 1.0)

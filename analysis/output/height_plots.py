@@ -14,7 +14,7 @@ from matplotlib.figure import Figure  # no pyplot: no global figure state, any b
 
 from analysis.height import HeightFunctions, fan_grid
 from finsler import FanGrid
-from finsler.validation import as_float_array, as_int
+from finsler.validation import as_float_array
 
 from .plots import asymmetric_channels, pattern_label
 
@@ -24,8 +24,8 @@ __all__ = ["MAX_MAP_BYTES", "FanMaps", "fan_maps", "plot_fan_maps", "plot_height
 _COMPONENTS = ("x", "y", r"\theta")
 MAX_MAP_BYTES = 2**30
 """Largest fan maps :func:`fan_maps` computes (sector counts and pattern fractions, bytes)."""
-# Shape-velocity states solved per block of shapes (shapes x directions): a few MB.
-_BLOCK_STATES = 1 << 16
+# Shapes whose exact fans are found per block: their walk's temporaries stay at a few MB.
+_BLOCK_STATES = 1 << 12
 
 
 def _uniform(axis):
@@ -125,10 +125,10 @@ class FanMaps:
         return cls(fan.n_sectors, fan.pattern_measure() / (2 * np.pi))
 
 
-def fan_maps(system, alpha1, alpha2, resolution: int = 256) -> FanMaps:
+def fan_maps(system, alpha1, alpha2) -> FanMaps:
     """The fan maps of ``system`` on the grid ``alpha1 × alpha2``, in bounded memory.
 
-    The same values as ``FanMaps.of(analysis.height.fan_grid(system, grid, resolution))``,
+    The same values as ``FanMaps.of(analysis.height.fan_grid(system, grid))``,
     computed a block of grid rows at a time, so that memory is that of the maps themselves
     (the full :class:`~finsler.FanGrid` holds every sector's map and pattern).
 
@@ -137,8 +137,6 @@ def fan_maps(system, alpha1, alpha2, resolution: int = 256) -> FanMaps:
     system : AbstractDissipativeLocomotor
         With ``shape_dim == 2``.
     alpha1, alpha2 : array_like, shape=[n1], [n2]
-    resolution : int
-        Sampled directions per shape, as in :func:`analysis.height.fan_grid`.
 
     Returns
     -------
@@ -155,7 +153,6 @@ def fan_maps(system, alpha1, alpha2, resolution: int = 256) -> FanMaps:
     for name, axis in (("alpha1", a1), ("alpha2", a2)):
         if axis.ndim != 1 or axis.size < 1:
             raise ValueError(f"{name} must be a non-empty 1-D array, got shape {axis.shape}")
-    resolution = as_int(resolution, "resolution", 8)
     n_codes = 2 ** asymmetric_channels(system).size
     size = a1.size * a2.size * (n_codes + 1) * 8
     if size > MAX_MAP_BYTES:
@@ -165,11 +162,11 @@ def fan_maps(system, alpha1, alpha2, resolution: int = 256) -> FanMaps:
         )
     n_sectors = np.empty((a1.size, a2.size), dtype=int)
     fractions = np.empty((a1.size, a2.size, n_codes))
-    rows = max(1, _BLOCK_STATES // (resolution * a2.size))
+    rows = max(1, _BLOCK_STATES // a2.size)
     for start in range(0, a1.size, rows):
         block = a1[start : start + rows]
         grid = np.stack(np.meshgrid(block, a2, indexing="ij"), axis=-1)
-        maps = FanMaps.of(fan_grid(system, grid, resolution))
+        maps = FanMaps.of(fan_grid(system, grid))
         n_sectors[start : start + rows] = maps.n_sectors
         fractions[start : start + rows] = maps.fractions
     return FanMaps(n_sectors, fractions)
