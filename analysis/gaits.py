@@ -277,5 +277,17 @@ class WaypointGait(AbstractGait):
         return np.array(self.times[:-1])
 
     def reversed(self) -> WaypointGait:
-        """Backward traversal through the same waypoints."""
-        return WaypointGait(self.points[::-1], self.period, self.period - self.times[::-1])
+        """Backward traversal through the same waypoints.
+
+        The arrival times are ``period - times[::-1]``; a leg shorter than the float spacing
+        near ``period`` would round to zero length there, so each time is kept at least one
+        float step after the one before (and before the next), a change of at most a few
+        units in the last place.
+        """
+        times = self.period - self.times[::-1]
+        times[0], times[-1] = 0.0, self.period
+        for k in range(1, times.size - 1):
+            times[k] = max(times[k], np.nextafter(times[k - 1], np.inf))
+        for k in range(times.size - 2, 0, -1):
+            times[k] = min(times[k], np.nextafter(times[k + 1], -np.inf))
+        return WaypointGait(self.points[::-1], self.period, times)

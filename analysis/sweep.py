@@ -39,7 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["SweepError", "SweepTable", "sweep"]
+__all__ = ["SweepError", "SweepInterrupted", "SweepTable", "sweep"]
 
 # Result key used when ``function`` returns a single value instead of a mapping.
 VALUE_COLUMN = "value"
@@ -47,6 +47,25 @@ VALUE_COLUMN = "value"
 
 class SweepError(RuntimeError):
     """``function`` raised at one point of a sweep; the point is in the message."""
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """The sweep was interrupted (Ctrl-C) before every point finished.
+
+    A ``KeyboardInterrupt``, so that code which does not look for it stops as usual.
+
+    Parameters
+    ----------
+    table : SweepTable
+        The points that finished, in grid order.
+    total : int
+        The number of points of the whole grid.
+    """
+
+    def __init__(self, table, total):
+        super().__init__(f"sweep interrupted: {len(table)} of {total} points finished")
+        self.table = table
+        self.total = total
 
 
 @dataclass(frozen=True)
@@ -205,6 +224,8 @@ def sweep(function, parameters, executor=None, progress: bool = True, descriptio
     ------
     SweepError
         If ``function`` raised at a point (the original exception is chained).
+    SweepInterrupted
+        On Ctrl-C (``KeyboardInterrupt``); its ``table`` holds the points that finished.
     """
     if not callable(function):
         raise TypeError(f"function must be callable, got {type(function).__name__}")
@@ -215,35 +236,43 @@ def sweep(function, parameters, executor=None, progress: bool = True, descriptio
         )
     names = tuple(grid)
     points = [dict(zip(names, values, strict=True)) for values in itertools.product(*grid.values())]
-    results = [None] * len(points)
+    results = {}  # point index -> result, filled as points finish
     from tqdm.auto import tqdm  # here: a progress bar only when a sweep runs
 
-    with tqdm(total=len(points), desc=description, disable=not progress, unit="pt") as bar:
-        if executor is None:
-            for i, point in enumerate(points):
-                try:
-                    results[i] = function(**point)
-                except Exception as exc:
-                    raise _failure(exc, point) from exc
-                bar.update()
-        else:
-            futures = {executor.submit(_evaluate, function, p): i for i, p in enumerate(points)}
-            try:
-                for future in concurrent.futures.as_completed(futures):
-                    i = futures[future]
+    try:
+        with tqdm(total=len(points), desc=description, disable=not progress, unit="pt") as bar:
+            if executor is None:
+                for i, point in enumerate(points):
                     try:
-                        results[i] = future.result()
+                        results[i] = function(**point)
                     except Exception as exc:
-                        raise _failure(exc, points[i]) from exc
+                        raise _failure(exc, point) from exc
                     bar.update()
-            finally:
-                for future in futures:
-                    future.cancel()
+            else:
+                futures = {executor.submit(_evaluate, function, p): i for i, p in enumerate(points)}
+                try:
+                    for future in concurrent.futures.as_completed(futures):
+                        i = futures[future]
+                        try:
+                            results[i] = future.result()
+                        except Exception as exc:
+                            raise _failure(exc, points[i]) from exc
+                        bar.update()
+                finally:
+                    for future in futures:
+                        future.cancel()
+    except KeyboardInterrupt:
+        raise SweepInterrupted(_table(names, points, results), len(points)) from None
+    return _table(names, points, results)
+
+
+def _table(names, points, results):
+    """The rows of the finished points (``results``: index -> result), in grid order."""
     result_names, rows = None, []
-    for point, result in zip(points, results, strict=True):
-        result_names, values = _result_row(result, result_names, point)
-        rows.append(tuple(point.values()) + values)
-    return SweepTable(names, result_names, tuple(rows))
+    for i in sorted(results):
+        result_names, values = _result_row(results[i], result_names, points[i])
+        rows.append(tuple(points[i].values()) + values)
+    return SweepTable(names, result_names or (), tuple(rows))
 
 
 def _failure(exc, point):

@@ -74,10 +74,10 @@ def test_gait_from_toml_file_with_sysplotter_names(tmp_path, capsys):
 def test_gait_recording_and_unwritable_target(tmp_path, capsys):
     code, out, _ = run(capsys, "gait", "scaled_two_link", "--rrd", str(tmp_path / "r.rrd"))
     assert code == 0 and (tmp_path / "r.rrd").stat().st_size > 0
-    code, out, err = run(capsys, "gait", "scaled_two_link", "--rrd", str(tmp_path / "no" / "r.rrd"))
-    assert code == 1
-    assert "displacement:" in out  # the results were printed before the failed write
-    assert err.startswith("finsler: error: cannot write the recording") and err.count("\n") == 1
+    target = tmp_path / "no" / "r.rrd"
+    code, out, err = run(capsys, "gait", "scaled_two_link", "--rrd", str(target))
+    assert code == 2 and out == ""  # checked before any work
+    assert err == f"finsler: error: --rrd {target}: folder {target.parent} does not exist\n"
 
 
 def test_connection_one_joint_csv_and_plot(tmp_path, capsys):

@@ -1,8 +1,11 @@
 """The ``finsler`` command line: connections, gaits, optimal gaits, papers and sweeps.
 
-Run ``finsler --help`` or ``finsler COMMAND --help``. Bad input ends with exit status 2
-and one line on stderr (``finsler: error: ...``), never a traceback; ``--debug`` shows
-the traceback of unexpected failures.
+Run ``finsler --help`` or ``finsler COMMAND --help``; the commands and the configuration
+format are documented in ``docs/cli.md``. Every failure is one line on stderr, never a
+traceback (``--debug`` shows the traceback of unexpected failures). Exit status: 0 done,
+2 bad input (``finsler: error: ...``; output paths are checked before any work), 1 a failure
+while working (a file could not be written, out of memory, an internal error), 130
+interrupted (Ctrl-C; an interrupted sweep first saves the points that finished).
 """
 
 from __future__ import annotations
@@ -12,18 +15,24 @@ import concurrent.futures
 import contextlib
 import functools
 import json
+import math
 import numbers
+import os
+import re
+import signal
 import subprocess
 import sys
 import threading
 from pathlib import Path
+from typing import final
 
 import numpy as np
 
 # Only what `finsler --help` needs is imported here; each command imports its own work, so
 # that start-up stays close to `import numpy` (measured in BENCHMARKS.md).
+from analysis._files import atomic_path
 from analysis.app.errors import ConfigError, UsageError
-from analysis.sweep import SweepError
+from analysis.sweep import SweepError, SweepInterrupted
 from systems.presets import PRESETS as SYSTEM_PRESETS
 
 __all__ = ["SWEEP_DEFAULTS", "build_parser", "main", "sweep_point"]
@@ -47,20 +56,77 @@ def _error_line(exc) -> str:
     return " ".join(str(exc).split())
 
 
+# Memory a command may plan to use, and what its grids cost per cell (peak, measured with
+# tracemalloc on scaled_three_link): beyond the budget a command refuses up front, with the
+# estimate, instead of growing until the machine kills it.
+_MEMORY_BUDGET = 2e9
+_BYTES_PER_CELL = {"--grid-plot": 60e3, "--mat": 2.5e3, "table": 200.0}
+_BYTES_PER_SWEEP_POINT = 2e3  # point, result and row (~0.8 kB measured) plus futures and CSV
+
+
+def _check_memory(cells, per_cell, what, advice):
+    """Refuse (``UsageError``) when ``cells * per_cell`` bytes exceed the budget."""
+    if cells * per_cell > _MEMORY_BUDGET:
+        allowed = int(_MEMORY_BUDGET // per_cell)
+        raise UsageError(
+            f"{what}: {cells:.6g} points need about {cells * per_cell / 1e9:.3g} GB "
+            f"(~{per_cell:.3g} bytes each); at most {allowed} fit in "
+            f"{_MEMORY_BUDGET / 1e9:.3g} GB: {advice}"
+        )
+
+
+# ---------------------------------------------------------------------- output paths
+_PLOT_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".tif", ".tiff", ".eps", ".ps")
+# (allowed suffixes or None for any, suffix added to a name without one)
+_PLOT = (_PLOT_SUFFIXES, ".png")
+_RRD = ((".rrd",), None)
+_MAT = ((".mat",), ".mat")
+_CSV = (None, None)
+
+
+def _output_path(text, option, suffixes, default):
+    """``text`` as an output file, checked before any work: suffix, folder, writable."""
+    path = Path(text)
+    if not path.suffix and default:
+        path = path.with_name(path.name + default)
+    if suffixes is not None and path.suffix.lower() not in suffixes:
+        raise UsageError(f"{option} {text}: must end in {' or '.join(suffixes)}")
+    if path.is_dir():
+        raise UsageError(f"{option} {text}: is a folder, give a file name")
+    folder = path.parent
+    if not folder.is_dir():
+        raise UsageError(f"{option} {text}: folder {folder} does not exist")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise UsageError(f"{option} {text}: cannot write in folder {folder}")
+    return path
+
+
+def _check_outputs(args, **kinds):
+    """Check (and complete, e.g. ``fan`` -> ``fan.png``) the output paths of ``args``."""
+    for name, (suffixes, default) in kinds.items():
+        value = getattr(args, name, None)
+        if value is not None:
+            option = "--" + name.replace("_", "-")
+            setattr(args, name, _output_path(value, option, suffixes, default))
+
+
 # ---------------------------------------------------------------------- helpers
 def _file_gait(spec):
-    """The ``[gait]`` table of a config file, or an empty one."""
+    """The ``[gait]`` table of a config file (or an empty one) and its label for errors."""
     from analysis.app.config import load_config
 
-    if Path(spec).suffix in (".toml", ".json"):
-        return load_config(spec).get("gait", {})
-    return {}
+    if Path(spec).suffix not in (".toml", ".json"):
+        return {}, "gait"
+    table = load_config(spec).get("gait", {})
+    if not isinstance(table, dict):
+        raise ConfigError(f"{spec}: gait must be a table, got {type(table).__name__}")
+    return dict(table), f"{spec}: gait"
 
 
 def _gait(args, system):
     from analysis.app.config import gait_from_spec
 
-    spec = dict(_file_gait(args.system))
+    spec, where = _file_gait(args.system)
     for key in ("amplitude", "offset", "phase"):
         value = getattr(args, key)
         if value is not None:
@@ -69,7 +135,7 @@ def _gait(args, system):
         spec["period"] = args.period
     if any(getattr(args, k) is not None for k in ("amplitude", "offset", "phase", "period")):
         spec.setdefault("type", "sine")
-    return gait_from_spec(spec, system.shape_dim, where="gait")
+    return gait_from_spec(spec, system.shape_dim, where=where), where
 
 
 @contextlib.contextmanager
@@ -102,7 +168,8 @@ def _figure(path, draw):
 
     fig = Figure(figsize=(9, 3.2), layout="constrained")
     draw(fig)
-    fig.savefig(path, dpi=120)
+    with atomic_path(path) as temp:
+        fig.savefig(temp, dpi=120, format=path.suffix[1:])
     print(f"wrote {path}")
 
 
@@ -114,6 +181,7 @@ def _vector(v):
 def _cmd_connection(args):
     from analysis.app.config import system_from_spec
 
+    _check_outputs(args, plot=_PLOT, grid_plot=_PLOT, csv=_CSV, mat=_MAT)
     system = system_from_spec(args.system)
     m = system.shape_dim
     lo, hi = args.range
@@ -121,11 +189,28 @@ def _cmd_connection(args):
         raise UsageError(f"--range must have MIN < MAX, got {lo} {hi}")
     if args.points < 2:
         raise UsageError(f"--points must be >= 2, got {args.points}")
+    for option, used in (("--mat", args.mat), ("--grid-plot", args.grid_plot and m == 2)):
+        if used:
+            cells = float(args.points) ** m
+            _check_memory(
+                cells,
+                _BYTES_PER_CELL[option],
+                f"--points {args.points} with {option}",
+                "use fewer --points",
+            )
+    _check_memory(
+        float(args.points),
+        _BYTES_PER_CELL["table"],
+        f"--points {args.points}",
+        "use fewer --points",
+    )
     axis = np.linspace(lo, hi, args.points)
     if args.mat:
         from analysis.sysplotter import export_mat
 
-        print(f"wrote {export_mat(args.mat, system, [axis] * m)}")
+        with atomic_path(args.mat) as temp:
+            export_mat(temp, system, [axis] * m)
+        print(f"wrote {args.mat}")
     if m == 1:
         _connection_1d(system, axis, args)
     elif m == 2:
@@ -144,7 +229,8 @@ def _connection_1d(system, axis, args):
     header = "alpha,Aplus_x,Aplus_y,Aplus_theta,Aminus_x,Aminus_y,Aminus_theta"
     rows = np.column_stack([axis, a_plus, a_minus])
     if args.csv:
-        np.savetxt(args.csv, rows, delimiter=",", header=header, comments="", fmt="%.17g")
+        with atomic_path(args.csv) as temp:
+            np.savetxt(temp, rows, delimiter=",", header=header, comments="", fmt="%.17g")
         print(f"wrote {args.csv}")
     else:
         print(header.replace(",", "  "))
@@ -197,7 +283,8 @@ def _fan_grid(system, axis, path):
     counts = fan.n_sectors
     print(f"cones per shape on the {axis.size}x{axis.size} grid: {counts.min()} to {counts.max()}")
     fig = plot_fan_maps(fan, axis, axis, title=repr(system))
-    fig.savefig(path, dpi=110)
+    with atomic_path(path) as temp:
+        fig.savefig(temp, dpi=110, format=path.suffix[1:])
     print(f"wrote {path}")
 
 
@@ -206,9 +293,13 @@ def _cmd_gait(args):
     from analysis.app.config import system_from_spec
     from analysis.cost import gait_cost
 
+    _check_outputs(args, rrd=_RRD)
     system = system_from_spec(args.system)
-    gait = _gait(args, system)
-    cost = gait_cost(system, gait)
+    gait, where = _gait(args, system)
+    try:
+        cost = gait_cost(system, gait)
+    except RuntimeError as exc:  # the integrator could not locate the drag-pattern switches
+        raise UsageError(f"{where}: cannot integrate this gait ({exc}); try a smaller amplitude") from None
     result = {
         "displacement": cost.displacement.tolist(),
         "energy": cost.energy,
@@ -246,6 +337,7 @@ def _cmd_optimize(args):
     from analysis.app.config import system_from_spec
     from analysis.optimal import optimize_gait
 
+    _check_outputs(args, plot=_PLOT, rrd=_RRD)  # before the optimisation, not after it
     system = system_from_spec(args.system)
     options = {
         k: getattr(args, k)
@@ -357,20 +449,52 @@ def _parse_values(name, text):
     try:
         if ":" in text:
             start, stop, count = text.split(":")
-            values = np.linspace(float(start), float(stop), int(count)).tolist()
+            start, stop, count = float(start), float(stop), int(count)
+            if count < 1:
+                raise UsageError(f"--param {name}: COUNT must be >= 1, got {count}")
+            _check_memory(count, _BYTES_PER_SWEEP_POINT, f"--param {name}", "use a smaller COUNT")
+            values = np.linspace(start, stop, count).tolist()
         else:
             values = [float(v) for v in text.split(",")]
-    except ValueError:
+    except ValueError as exc:
+        if isinstance(exc, UsageError):
+            raise
         raise UsageError(
             f"--param {name}: values must be a comma list (1,2,4) or START:STOP:COUNT, got {text!r}"
         ) from None
-    if not values:
-        raise UsageError(f"--param {name}: no values")
+    if not all(math.isfinite(v) for v in values):
+        raise UsageError(f"--param {name}: values must be finite, got {text!r}")
     if name == "n_links":
         if not all(float(v).is_integer() and v >= 2 for v in values):
             raise UsageError(f"--param n_links: values must be integers >= 2, got {text!r}")
         return [int(v) for v in values]
     return values
+
+
+def _sweep_grid(params):
+    """The swept values of each ``--param NAME=VALUES``, checked (names, repeats, size)."""
+    grid = {}
+    for item in params or []:
+        name, sep, text = item.partition("=")
+        if not sep:
+            raise UsageError(f"--param must look like NAME=VALUES, got {item!r}")
+        if name not in SWEEP_DEFAULTS:
+            raise UsageError(f"--param {name}: unknown; sweepable: {sorted(SWEEP_DEFAULTS)}")
+        if name in grid:
+            raise UsageError(f"--param {name}: given twice; give each parameter once")
+        grid[name] = _parse_values(name, text)
+    if not grid:
+        raise UsageError(
+            f"give at least one --param NAME=VALUES; sweepable: {sorted(SWEEP_DEFAULTS)}"
+        )
+    points = math.prod(len(v) for v in grid.values())
+    _check_memory(points, _BYTES_PER_SWEEP_POINT, "--param: the grid", "sweep fewer points")
+    return grid
+
+
+def _ignore_interrupts():
+    """Worker processes leave Ctrl-C to the main process, which saves what finished."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _executor(args):
@@ -379,7 +503,8 @@ def _executor(args):
     if args.workers is not None:
         if args.workers < 1:
             raise UsageError(f"--workers must be >= 1, got {args.workers}")
-        return concurrent.futures.ProcessPoolExecutor(args.workers), None
+        pool = concurrent.futures.ProcessPoolExecutor(args.workers, initializer=_ignore_interrupts)
+        return pool, None
     if args.dask:
         try:
             import distributed
@@ -392,19 +517,16 @@ def _executor(args):
     return None, None
 
 
+def _partial_path(csv):
+    """Where an interrupted sweep saves its finished points: beside --csv, or here."""
+    if csv is None:
+        return Path("finsler-sweep.partial.csv")
+    return csv.with_name(f"{csv.stem}.partial{csv.suffix or '.csv'}")
+
+
 def _cmd_sweep(args):
-    grid = {}
-    for item in args.param or []:
-        name, sep, text = item.partition("=")
-        if not sep:
-            raise UsageError(f"--param must look like NAME=VALUES, got {item!r}")
-        if name not in SWEEP_DEFAULTS:
-            raise UsageError(f"--param {name}: unknown; sweepable: {sorted(SWEEP_DEFAULTS)}")
-        grid[name] = _parse_values(name, text)
-    if not grid:
-        raise UsageError(
-            f"give at least one --param NAME=VALUES; sweepable: {sorted(SWEEP_DEFAULTS)}"
-        )
+    _check_outputs(args, csv=_CSV)
+    grid = _sweep_grid(args.param)
     fixed = {k: v for k, v in SWEEP_DEFAULTS.items() if k not in grid}
     function = functools.partial(sweep_point, measure=args.measure, **fixed)
     executor, client = _executor(args)
@@ -412,13 +534,21 @@ def _cmd_sweep(args):
         from analysis.sweep import sweep
 
         table = sweep(function, grid, executor=executor, description=f"sweep ({args.measure})")
+    except SweepInterrupted as stop:
+        target = _partial_path(args.csv)
+        with atomic_path(target) as temp:
+            stop.table.to_csv(temp)
+        raise KeyboardInterrupt(
+            f"{len(stop.table)} of {stop.total} points finished; they are in {target}"
+        ) from None
     finally:
         if client is not None:
             client.close()
         elif executor is not None:
-            executor.shutdown()
+            executor.shutdown(cancel_futures=True)
     if args.csv:
-        table.to_csv(args.csv)
+        with atomic_path(args.csv) as temp:
+            table.to_csv(temp)
         print(f"wrote {args.csv} ({len(table)} rows)")
     else:
         print("  ".join(f"{c:>14s}" for c in table.columns))
@@ -444,9 +574,31 @@ def _add_gait(p):
     g.add_argument("--period", type=float, help="period (default 2 pi)")
 
 
+# Negative numbers in any float notation: argparse alone takes -1 and -.5 as values but
+# -1e-2 or -inf as (unknown) options.
+_NEGATIVE_NUMBER = re.compile(
+    r"^-(?:(?:\d+\.?\d*|\.\d+)(?:e[-+]?\d+)?|inf|infinity|nan)$", re.IGNORECASE
+)
+
+
+@final
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors and negative numbers such as ``-1e-2`` read as values."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
+
+    def error(self, message):
+        """Print one line and exit with status 2 (argparse's hook for usage errors)."""
+        command = self.prog.removeprefix("finsler").strip()
+        where = f"{command}: " if command else ""
+        self.exit(2, f"finsler: error: {where}{message} (see: {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``finsler`` command."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="finsler",
         description="Geometric mechanics of drag-dominated locomotion with direction-dependent "
         "(scaled) drag: connections, gaits, costs, optimal gaits and parameter sweeps.",
@@ -548,34 +700,41 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _fail(message, status):
+    print(f"finsler: {message}", file=sys.stderr)
+    return status
+
+
 def main(argv=None) -> int:
-    """Run the ``finsler`` command; returns the exit status."""
+    """Run the ``finsler`` command; returns the exit status (see the module docstring)."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(argv)  # usage errors: one line, SystemExit(2)
     try:
         return args.run(args)
+    except KeyboardInterrupt as exc:
+        return _fail(f"interrupted{': ' + _error_line(exc) if str(exc) else ''}", 130)
     except (UsageError, ConfigError) as exc:
-        print(f"finsler: error: {_error_line(exc)}", file=sys.stderr)
-        return 2
+        return _fail(f"error: {_error_line(exc)}", 2)
     except (ValueError, TypeError, SweepError) as exc:
         if args.debug:
             raise
-        print(f"finsler: error: {_error_line(exc)}", file=sys.stderr)
-        return 2
+        return _fail(f"error: {_error_line(exc)}", 2)
+    except MemoryError:
+        if args.debug:
+            raise
+        return _fail("error: out of memory; use a smaller grid, fewer points or fewer links", 1)
     except OSError as exc:  # includes analysis.output.recording.RecordingError
         if args.debug:
             raise
-        print(f"finsler: error: {_error_line(exc)}", file=sys.stderr)
-        return 1
+        return _fail(f"error: {_error_line(exc)}", 1)
     except Exception as exc:
         if args.debug:
             raise
-        print(
-            f"finsler: internal error: {type(exc).__name__}: {_error_line(exc)} "
+        return _fail(
+            f"internal error: {type(exc).__name__}: {_error_line(exc)} "
             f"(run with --debug for the traceback)",
-            file=sys.stderr,
+            1,
         )
-        return 1
 
 
 if __name__ == "__main__":

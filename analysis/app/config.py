@@ -19,7 +19,10 @@ A system may instead name a preset (``preset = "scaled_two_link"``, optionally w
 ``frame``) or use sysplotter's names (``linklengths``, ``length``, ``drag_coefficient``,
 ``drag_ratio``, ``drag_bw_ratio``, ``baseframe`` with 1-based link numbers; see
 :func:`analysis.sysplotter.link_chain_from_sysplotter`). JSON files have the same structure.
-Every error is a :class:`ConfigError` (a ``ValueError``) that names the file and the key.
+Every error is a :class:`ConfigError` (a ``ValueError``) that names the file and the key:
+unknown tables and keys, wrong types, values out of the ranges in ``LIMITS``, files that are
+not UTF-8, nested more than ``MAX_DEPTH`` deep or (JSON) repeat a key or use NaN/Infinity.
+The full format is in ``docs/cli.md``.
 """
 
 from __future__ import annotations
@@ -28,6 +31,8 @@ import json
 import sys
 from collections.abc import Mapping
 from pathlib import Path
+
+import numpy as np
 
 from analysis.gaits import FourierGait, SineGait, WaypointGait
 from analysis.sysplotter import link_chain_from_sysplotter
@@ -43,6 +48,10 @@ else:  # pragma: no cover - exercised on 3.10 only
 
 __all__ = [
     "GAIT_TYPES",
+    "LIMITS",
+    "MAX_DEPTH",
+    "MAX_LINKS",
+    "TABLES",
     "SYSTEM_PRESETS",
     "ConfigError",
     "gait_from_spec",
@@ -57,6 +66,7 @@ _GAIT_KEYS = {
     "fourier": {"offset", "cos", "sin", "period"},
     "waypoint": {"points", "period", "times"},
 }
+_GAIT_REQUIRED = {"sine": set(), "fourier": {"offset", "cos", "sin"}, "waypoint": {"points"}}
 _NATIVE_KEYS = {"link_lengths", "drag", "frame"}
 _SYSPLOTTER_KEYS = {
     "linklengths",
@@ -67,24 +77,131 @@ _SYSPLOTTER_KEYS = {
     "baseframe",
 }
 _DRAG_KEYS = {"scaled": {"forward", "backward", "lateral"}, "viscous": {"longitudinal", "lateral"}}
+TABLES = ("system", "gait")
+MAX_DEPTH = 6  # deepest nesting a valid file needs: system.drag[i].forward (3)
+MAX_LINKS = 1000  # the chain stores link-by-link matrices: memory grows with n_links**2
+# (smallest, largest) magnitude of a non-zero value. Lengths and drag coefficients enter the
+# dissipation as products like drag * length**3 and its 3x3 inverse: within these ranges all
+# of them stay normal floats; angles beyond 100 rad (16 turns) make the drag-pattern switches
+# too dense to locate.
+_SCALE = (1e-12, 1e12)
+_ANGLE = (0.0, 100.0)
+LIMITS = {
+    "link_lengths": _SCALE,
+    "linklengths": _SCALE,
+    "length": _SCALE,
+    "drag_coefficient": _SCALE,
+    "drag_ratio": _SCALE,
+    "drag_bw_ratio": _SCALE,
+    "forward": _SCALE,
+    "backward": _SCALE,
+    "lateral": _SCALE,
+    "longitudinal": _SCALE,
+    "period": (1e-6, 1e6),
+    "times": (0.0, 1e6),
+    "amplitude": _ANGLE,
+    "offset": _ANGLE,
+    "cos": _ANGLE,
+    "sin": _ANGLE,
+    "points": _ANGLE,
+    "phase": (0.0, 1e6),
+}
 
 
 def load_config(path) -> dict:
-    """Read a ``.toml`` or ``.json`` file into a dict (``ConfigError`` if unreadable)."""
+    """Read a ``.toml`` or ``.json`` file into a dict (``ConfigError`` if unreadable).
+
+    The top level may hold only the tables in ``TABLES``; values nested deeper than
+    ``MAX_DEPTH`` and integers too large for a float are rejected, naming the key.
+    """
     path = Path(path)
     if path.suffix not in (".toml", ".json"):
         raise ConfigError(f"{path}: configuration files must end in .toml or .json")
     try:
-        text = path.read_text()
+        raw = path.read_bytes()
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read ({exc.strerror or exc})") from None
     try:
-        data = tomllib.loads(text) if path.suffix == ".toml" else json.loads(text)
-    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as exc:
-        raise ConfigError(f"{path}: not valid {path.suffix[1:].upper()} ({exc})") from None
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(
+            f"{path}: not UTF-8 text (byte {exc.start} is {raw[exc.start]:#04x})"
+        ) from None
+    kind = path.suffix[1:].upper()
+    try:
+        data = tomllib.loads(text) if path.suffix == ".toml" else _json_loads(text)
+    except RecursionError:
+        raise ConfigError(f"{path}: nested more than {MAX_DEPTH} levels deep") from None
+    except ValueError as exc:  # TOMLDecodeError, JSONDecodeError and the hooks below
+        raise ConfigError(f"{path}: not valid {kind} ({_one_line(exc)})") from None
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: the top level must be a table/object")
+    unknown = sorted(set(data) - set(TABLES))
+    if unknown:
+        raise ConfigError(f"{path}: unknown table(s) {unknown}; allowed: {list(TABLES)}")
+    for key, value in data.items():
+        _check_tree(value, f"{path}: {key}", 1)
     return data
+
+
+def _one_line(exc):
+    return " ".join(str(exc).split())
+
+
+def _json_loads(text):
+    def unique(pairs):
+        keys = [k for k, _ in pairs]
+        repeated = sorted({k for k in keys if keys.count(k) > 1})
+        if repeated:
+            raise ValueError(f"key(s) {repeated} given twice in one object")
+        return dict(pairs)
+
+    def constant(name):
+        raise ValueError(f"{name} is not a JSON number; use a finite number")
+
+    return json.loads(text, object_pairs_hook=unique, parse_constant=constant)
+
+
+def _check_tree(value, where, depth):
+    """Reject nesting deeper than ``MAX_DEPTH`` and integers no float can hold."""
+    if depth > MAX_DEPTH:
+        raise ConfigError(f"{where}: nested more than {MAX_DEPTH} levels deep")
+    if isinstance(value, Mapping):
+        for key, item in value.items():
+            _check_tree(item, f"{where}.{key}", depth + 1)
+    elif isinstance(value, list):
+        for i, item in enumerate(value):
+            _check_tree(item, f"{where}[{i}]", depth + 1)
+    elif isinstance(value, int) and not isinstance(value, bool):
+        try:
+            float(value)
+        except OverflowError:
+            raise ConfigError(
+                f"{where}: integer with {len(str(abs(value)))} digits is too large "
+                f"(at most about 1e308)"
+            ) from None
+
+
+def _check_limits(table, where):
+    """Numbers of the keys in ``LIMITS``: non-zero magnitudes within the key's range."""
+    for key, (low, high) in LIMITS.items():
+        if key not in table:
+            continue
+        try:
+            values = np.abs(np.asarray(table[key], dtype=float)).ravel()
+        except (TypeError, ValueError):
+            continue  # not numbers: the constructor names the key and the type
+        values = values[np.isfinite(values) & (values > 0)]
+        if values.size and (values.min() < low or values.max() > high):
+            bad = values.min() if values.min() < low else values.max()
+            allowed = f"between {low:g} and {high:g}" if low else f"at most {high:g}"
+            raise ConfigError(
+                f"{where}.{key}: magnitude {bad:g} is out of range (allowed: {allowed})"
+            )
+    lengths = table.get("link_lengths", table.get("linklengths"))
+    if isinstance(lengths, list) and len(lengths) > MAX_LINKS:
+        name = "link_lengths" if "link_lengths" in table else "linklengths"
+        raise ConfigError(f"{where}.{name}: {len(lengths)} links; at most {MAX_LINKS} are allowed")
 
 
 def _check_keys(table, allowed, where):
@@ -104,7 +221,7 @@ def _build(factory, kwargs, where):
 
 
 def _preset(name, where, frame=None):
-    if name not in SYSTEM_PRESETS:
+    if not isinstance(name, str) or name not in SYSTEM_PRESETS:
         raise ConfigError(
             f"{where}: unknown system preset {name!r}; presets are {sorted(SYSTEM_PRESETS)} "
             f"(or give a .toml/.json file)"
@@ -116,6 +233,7 @@ def _drag(spec, where):
     if isinstance(spec, list):
         return tuple(_drag(d, f"{where}[{i}]") for i, d in enumerate(spec))
     _check_keys(spec, _DRAG_KEYS["scaled"] | _DRAG_KEYS["viscous"], where)
+    _check_limits(spec, where)
     if "longitudinal" in spec:
         _check_keys(spec, _DRAG_KEYS["viscous"], f"{where} (viscous drag)")
         return _build(ViscousDrag, dict(spec), where)
@@ -144,6 +262,7 @@ def system_from_spec(spec, where="system"):
     if isinstance(spec, str):
         return _preset(spec, where)
     _check_keys(spec, {"preset"} | _NATIVE_KEYS | _SYSPLOTTER_KEYS, where)
+    _check_limits(spec, where)
     keys = set(spec)
     if "preset" in keys:
         _check_keys(spec, {"preset", "frame"}, f"{where} (preset)")
@@ -180,11 +299,15 @@ def gait_from_spec(spec, dim=None, where="gait"):
         Label used in error messages.
     """
     _check_keys(spec, {"type"} | set().union(*_GAIT_KEYS.values()), where)
+    _check_limits(spec, where)
     kind = spec.get("type", "sine")
-    if kind not in GAIT_TYPES:
+    if not isinstance(kind, str) or kind not in GAIT_TYPES:
         raise ConfigError(f"{where}.type must be one of {sorted(GAIT_TYPES)}, got {kind!r}")
     params = {k: v for k, v in spec.items() if k != "type"}
     _check_keys(params, _GAIT_KEYS[kind], f"{where} ({kind})")
+    missing = sorted(_GAIT_REQUIRED[kind] - set(params))
+    if missing:
+        raise ConfigError(f"{where} ({kind}): missing key(s) {missing}")
     if kind == "sine":
         params.setdefault("amplitude", 1.0)
         if dim is not None:

@@ -48,6 +48,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from finsler.validation import as_int
+
 from .problem import ShapeGrid, directional_integrands, unit_directions
 
 __all__ = [
@@ -137,7 +139,8 @@ def sample_relaxation_data(
     """
     if grid.dim != 2:
         raise ValueError(f"the relaxation needs a 2-D grid, got dim={grid.dim}")
-    if n_directions < 8 or n_directions % 8:
+    n_directions = as_int(n_directions, "n_directions", 8)
+    if n_directions % 8:
         raise ValueError(
             f"n_directions must be a multiple of 8 (to contain the grid directions), got "
             f"{n_directions}"
