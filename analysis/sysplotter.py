@@ -127,7 +127,7 @@ def _frame_from_baseframe(baseframe, n_links):
         raise TypeError(
             f"baseframe must be a string or a 1-based link number, got {type(baseframe).__name__}"
         )
-    if baseframe != int(baseframe) or not 1 <= baseframe <= n_links:
+    if not float(baseframe).is_integer() or not 1 <= baseframe <= n_links:
         raise ValueError(
             f"baseframe link number must be an integer in [1, {n_links}] (sysplotter counts "
             f"links from 1), got {baseframe!r}"
@@ -353,15 +353,64 @@ def _check_path(path) -> Path:
     return Path(path)
 
 
+def _where(path):
+    return f"path {str(path)!r}"
+
+
 def _load_s(path):
     path = _check_path(path)
     try:
         data = scipy.io.loadmat(path, squeeze_me=False, struct_as_record=False)
-    except (OSError, ValueError, scipy.io.matlab.MatReadError) as exc:
-        raise ValueError(f"path {str(path)!r} is not a readable .mat file ({exc})") from None
+    except Exception as exc:  # scipy raises many kinds on malformed files
+        raise ValueError(
+            f"{_where(path)} is not a readable .mat file ({type(exc).__name__}: {exc})"
+        ) from None
     if "s" not in data:
-        raise ValueError(f"path {str(path)!r} has no sysplotter struct s")
-    return data["s"][0, 0]
+        raise ValueError(f"{_where(path)} has no sysplotter struct s")
+    return _struct(data["s"], "s", path)
+
+
+def _struct(value, name, path):
+    """A loaded MATLAB struct (a 1x1 struct array), or ``ValueError`` naming ``name``."""
+    if isinstance(value, np.ndarray) and value.dtype == object and value.size == 1:
+        value = value.flat[0]
+    if not isinstance(value, scipy.io.matlab.mat_struct):
+        raise ValueError(f"{_where(path)}: {name} must be a struct, got {_kind(value)}")
+    return value
+
+
+def _kind(value):
+    if isinstance(value, np.ndarray):
+        return f"a {value.dtype} array of shape {value.shape}"
+    return type(value).__name__
+
+
+def _member(struct, field, name, path):
+    """Field ``field`` of ``struct`` (called ``name`` in messages); ``ValueError`` if absent."""
+    if field not in struct._fieldnames:
+        raise ValueError(f"{_where(path)}: {name}.{field} is missing")
+    return getattr(struct, field)
+
+
+def _numbers(value, name, path):
+    """A finite float array, or ``ValueError`` naming ``name``."""
+    if not isinstance(value, np.ndarray) or value.dtype.kind not in "iuf":
+        raise ValueError(f"{_where(path)}: {name} must be a numeric array, got {_kind(value)}")
+    value = value.astype(float)
+    if not np.all(np.isfinite(value)):
+        raise ValueError(f"{_where(path)}: {name} must be finite (no NaN or inf)")
+    return value
+
+
+def _cell_entries(value, name, path, shape=None):
+    """The entries of a MATLAB cell (an object array), checked against ``shape`` if given."""
+    if not isinstance(value, np.ndarray) or value.dtype != object or value.size == 0:
+        raise ValueError(f"{_where(path)}: {name} must be a non-empty cell, got {_kind(value)}")
+    if shape is not None and value.shape != shape:
+        raise ValueError(
+            f"{_where(path)}: {name} must be a {shape[0]}x{shape[1]} cell, got {value.shape}"
+        )
+    return value
 
 
 def _field(struct, name, default=None):
@@ -370,8 +419,10 @@ def _field(struct, name, default=None):
         return default
     value = getattr(struct, name)
     if isinstance(value, np.ndarray) and value.dtype.kind in "US":
-        return str(value.item()) if value.size else default
-    value = np.asarray(value, dtype=float).ravel()
+        return str(value.item()) if value.size == 1 else default
+    if not isinstance(value, np.ndarray) or value.dtype.kind not in "iuf" or value.size == 0:
+        raise ValueError(f"{name} must be a number or a numeric vector, got {_kind(value)}")
+    value = value.astype(float).ravel()
     return float(value[0]) if value.size == 1 else value
 
 
@@ -381,36 +432,44 @@ def read_system(path) -> LinkChain:
     Reads ``linklengths``, ``length`` (default 1) and ``baseframe`` (default ``"com-mean"``)
     from ``s.geometry`` and ``drag_coefficient`` (default 1), ``drag_ratio`` (required) and
     ``drag_bw_ratio`` (default 1) from ``s.physics``, as :func:`link_chain_from_sysplotter`.
+    Anything malformed is a one-line ``ValueError`` naming the file and the field.
     """
     s = _load_s(path)
     try:
-        geometry, physics = s.geometry[0, 0], s.physics[0, 0]
-    except (AttributeError, IndexError):
-        raise ValueError(f"path {str(path)!r} has no s.geometry and s.physics structs") from None
-    kind = _field(geometry, "type")
-    if kind is not None and kind != "n-link chain":
-        raise ValueError(f"s.geometry.type must be 'n-link chain', got {kind!r}")
-    linklengths = _field(geometry, "linklengths")
-    if linklengths is None or "drag_ratio" not in physics._fieldnames:
-        raise ValueError("s.geometry.linklengths and s.physics.drag_ratio are required")
-    baseframe = _field(geometry, "baseframe", "com-mean")
-    if isinstance(baseframe, float) and baseframe.is_integer():
-        baseframe = int(baseframe)
-    return link_chain_from_sysplotter(
-        linklengths,
-        drag_coefficient=_field(physics, "drag_coefficient", 1.0),
-        drag_ratio=_field(physics, "drag_ratio"),
-        drag_bw_ratio=_field(physics, "drag_bw_ratio", 1.0),
-        baseframe=baseframe,
-        length=_field(geometry, "length", 1.0),
-    )
+        geometry = _struct(_member(s, "geometry", "s", path), "s.geometry", path)
+        physics = _struct(_member(s, "physics", "s", path), "s.physics", path)
+    except ValueError as exc:
+        raise ValueError(f"{exc} (need s.geometry and s.physics structs)") from None
+    try:
+        kind = _field(geometry, "type")
+        if kind is not None and kind != "n-link chain":
+            raise ValueError(f"s.geometry.type must be 'n-link chain', got {kind!r}")
+        linklengths = _field(geometry, "linklengths")
+        if linklengths is None or "drag_ratio" not in physics._fieldnames:
+            raise ValueError("s.geometry.linklengths and s.physics.drag_ratio are required")
+        baseframe = _field(geometry, "baseframe", "com-mean")
+        if isinstance(baseframe, float) and baseframe.is_integer():
+            baseframe = int(baseframe)
+        return link_chain_from_sysplotter(
+            linklengths,
+            drag_coefficient=_field(physics, "drag_coefficient", 1.0),
+            drag_ratio=_field(physics, "drag_ratio"),
+            drag_bw_ratio=_field(physics, "drag_bw_ratio", 1.0),
+            baseframe=baseframe,
+            length=_field(geometry, "length", 1.0),
+        )
+    except (ValueError, TypeError) as exc:
+        raise ValueError(f"{_where(path)}: {exc}") from None
 
 
 def read_connection(path):
     r"""Read a connection grid from a sysplotter-style ``.mat`` (ours or sysplotter's).
 
-    Reads ``s.grid.eval`` and ``s.vecfield.eval.content.Avec`` and returns it in this
-    package's sign convention (:math:`\xi = A\dot\alpha`; ``Avec`` already has it).
+    Reads ``s.grid.eval`` (a cell of the ``m`` ``ndgrid`` arrays, ``{m, 1}`` or ``{1, m}``)
+    and ``s.vecfield.eval.content.Avec`` (a ``{3, m}`` cell of arrays of the grid's size) and
+    returns it in this package's sign convention (:math:`\xi = A\dot\alpha`; ``Avec``
+    already has it). Missing fields, wrong shapes, non-numeric or non-finite values are a
+    one-line ``ValueError`` naming the file and the field.
 
     Returns
     -------
@@ -420,20 +479,48 @@ def read_connection(path):
     """
     s = _load_s(path)
     try:
-        grid_cell = s.grid[0, 0].eval
-        avec = s.vecfield[0, 0].eval[0, 0].content[0, 0].Avec
-    except (AttributeError, IndexError):
-        raise ValueError(
-            f"path {str(path)!r} has no s.grid.eval and s.vecfield.eval.content.Avec"
-        ) from None
-    grids = [np.asarray(grid_cell[i, 0], dtype=float) for i in range(grid_cell.shape[0])]
+        grid = _struct(_member(s, "grid", "s", path), "s.grid", path)
+        vecfield = _struct(_member(s, "vecfield", "s", path), "s.vecfield", path)
+        field = _struct(_member(vecfield, "eval", "s.vecfield", path), "s.vecfield.eval", path)
+        content = _struct(
+            _member(field, "content", "s.vecfield.eval", path), "s.vecfield.eval.content", path
+        )
+        grid_cell = _member(grid, "eval", "s.grid", path)
+        avec = _member(content, "Avec", "s.vecfield.eval.content", path)
+    except ValueError as exc:
+        raise ValueError(f"{exc} (need s.grid.eval and s.vecfield.eval.content.Avec)") from None
+    cell = _cell_entries(grid_cell, "s.grid.eval", path)
+    if 1 not in cell.shape or cell.ndim != 2:
+        raise ValueError(f"{_where(path)}: s.grid.eval must be an m x 1 cell, got {cell.shape}")
+    grids = [_numbers(g, f"s.grid.eval{{{i + 1}}}", path) for i, g in enumerate(cell.ravel())]
     m = len(grids)
+    if m == 1:  # MATLAB stores a 1-D grid as a column (or a row)
+        if grids[0].ndim != 2 or 1 not in grids[0].shape:
+            raise ValueError(
+                f"{_where(path)}: s.grid.eval{{1}} must be a vector, got shape {grids[0].shape}"
+            )
+        grids = [grids[0].reshape(-1)]
     shape = grids[0].shape
+    if any(g.shape != shape for g in grids) or (m > 1 and len(shape) != m):
+        raise ValueError(
+            f"{_where(path)}: s.grid.eval must hold {m} arrays of one {m}-D shape, got "
+            f"{[g.shape for g in grids]}"
+        )
+    if min(shape) < 2:
+        raise ValueError(
+            f"{_where(path)}: s.grid.eval needs at least 2 points per axis, got {shape}"
+        )
+    avec = _cell_entries(avec, "s.vecfield.eval.content.Avec", path, (3, m))
     a = np.empty(shape + (3, m))
     for i in range(3):
         for j in range(m):
-            a[..., i, j] = np.asarray(avec[i, j], dtype=float).reshape(shape)
-    if m == 1:  # MATLAB stores a 1-D grid as a column
-        grids = [g.reshape(-1) for g in grids]
-        a = a.reshape(-1, 3, 1)
+            name = f"s.vecfield.eval.content.Avec{{{i + 1},{j + 1}}}"
+            entry = _numbers(avec[i, j], name, path)
+            # a 1-D field is a column or a row; a 2-D+ one has exactly the grid's shape
+            if entry.reshape(-1).shape != shape if m == 1 else entry.shape != shape:
+                raise ValueError(
+                    f"{_where(path)}: {name} must have the grid's shape {shape}, "
+                    f"got {entry.shape}"
+                )
+            a[..., i, j] = entry.reshape(shape)
     return grids, a

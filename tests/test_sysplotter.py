@@ -222,3 +222,109 @@ def test_read_system_round_trip_and_sysplotter_struct(tmp_path):
     scipy.io.savemat(tmp_path / "none.mat", {"s": {"grid": 1.0}})
     with pytest.raises(ValueError, match="s.geometry and s.physics"):
         read_system(tmp_path / "none.mat")
+
+
+# ---------------------------------------------------------------------- malformed files
+def _valid_struct():
+    """The ``s`` struct of a 2-D export (dicts and object arrays, as savemat takes them)."""
+    chain = scaled_three_link()
+    s = connection_struct(chain, [np.linspace(-1, 1, 3), np.linspace(-1, 1, 4)])
+    s.update(sysplotter_parameters(chain))
+    return s
+
+
+def _cell_row(arrays):
+    cell = np.empty((1, len(arrays)), dtype=object)
+    for i, a in enumerate(arrays):
+        cell[0, i] = a
+    return cell
+
+
+def test_grid_cell_as_a_row_reads_as_two_dimensional(tmp_path):
+    """A {1, 2} cell (MATLAB's row cell) holds two grids, not one: same result as {2, 1}."""
+    s = _valid_struct()
+    export_path = tmp_path / "column.mat"
+    scipy.io.savemat(export_path, {"s": s})
+    s["grid"]["eval"] = _cell_row(list(s["grid"]["eval"].ravel()))
+    scipy.io.savemat(tmp_path / "row.mat", {"s": s})
+    grids, a = read_connection(tmp_path / "row.mat")
+    ref_grids, ref_a = read_connection(export_path)
+    assert len(grids) == 2 and a.shape == (3, 4, 3, 2)
+    np.testing.assert_array_equal(a, ref_a)
+    for g, ref in zip(grids, ref_grids, strict=True):
+        np.testing.assert_array_equal(g, ref)
+
+
+def _set(s, keys, value):
+    for key in keys[:-1]:
+        s = s[key]
+    if value is _DELETE:
+        del s[keys[-1]]
+    else:
+        s[keys[-1]] = value
+
+
+_DELETE = object()
+_FIELDS = [
+    ("grid",),
+    ("grid", "eval"),
+    ("vecfield",),
+    ("vecfield", "eval"),
+    ("vecfield", "eval", "content"),
+    ("vecfield", "eval", "content", "Avec"),
+    ("geometry",),
+    ("geometry", "linklengths"),
+    ("geometry", "baseframe"),
+    ("geometry", "length"),
+    ("geometry", "type"),
+    ("physics",),
+    ("physics", "drag_ratio"),
+    ("physics", "drag_bw_ratio"),
+]
+_JUNK = [
+    _DELETE,
+    1.0,
+    np.nan,
+    np.inf,
+    "text",
+    np.zeros((0, 0)),
+    np.zeros((2, 2, 2)),
+    np.array([[1.0, np.nan]]),
+    _cell_row([np.eye(2)]),
+    _cell_row([np.eye(2), np.eye(3)]),
+    _cell_row([]),
+    {"x": 1.0},
+    np.array([True, False]),
+    np.array([1 + 2j]),
+]
+
+
+@pytest.mark.parametrize("field", _FIELDS, ids=".".join)
+def test_malformed_mat_files_fail_in_one_line_naming_the_file(tmp_path, field):
+    """Every field of a valid export replaced by junk: a ValueError naming the file, or a
+    result that is finite and has the shapes of the layout; never another exception."""
+    for k, junk in enumerate(_JUNK):
+        s = _valid_struct()
+        _set(s, field, junk)
+        path = tmp_path / f"bad{k}.mat"
+        scipy.io.savemat(path, {"s": s})
+        for read in (read_connection, read_system):
+            try:
+                out = read(path)
+            except ValueError as exc:
+                text = str(exc)
+                assert text.startswith(f"path {str(path)!r}") and "\n" not in text, text
+                continue
+            if read is read_connection:  # junk in a field this reader does not use
+                grids, a = out
+                assert a.shape == grids[0].shape + (3, len(grids)) and np.isfinite(a).all()
+            else:
+                assert isinstance(out, LinkChain)
+
+
+def test_non_finite_connection_values_are_rejected(tmp_path):
+    s = _valid_struct()
+    s["vecfield"]["eval"]["content"]["Avec"][1, 0][0, 0] = np.nan
+    scipy.io.savemat(tmp_path / "nan.mat", {"s": s})
+    with pytest.raises(ValueError, match=r"Avec\{2,1\} must be finite"):
+        read_connection(tmp_path / "nan.mat")
