@@ -157,3 +157,13 @@ def test_metric_and_connection_reject_a_non_system():
         PowerMetric("x")
     with pytest.raises(TypeError, match="system must be an AbstractDissipativeLocomotor"):
         PiecewiseConnection(object())
+
+
+def test_n_directions_must_be_an_integer():
+    """8.0 used to pass the multiple-of-8 check and fail later as an IndexError."""
+    from analysis.optimal import optimize_gait
+
+    with pytest.raises(TypeError, match="n_directions must be an integer, got float"):
+        optimize_gait(THREE, "efficiency", n_directions=8.0, grid=8, refine=False)
+    with pytest.raises(ValueError, match="n_directions must be a multiple of 8"):
+        optimize_gait(THREE, "efficiency", n_directions=12, grid=8, refine=False)

@@ -319,3 +319,333 @@ def test_fuzzed_command_lines_never_trace_back(command, tokens):
     assert code in (0, 1, 2)
     if code:
         assert text.splitlines()[-1].startswith("finsler: error: "), text
+
+
+# ---------------------------------------------------------------------- malformed configs
+def _run_file(path, *extra):
+    """``finsler gait PATH``: exit status and stderr (stdout discarded)."""
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        code = main(["gait", str(path), *extra])
+    return code, err.getvalue()
+
+
+def _assert_config_error(path, code, err, needle=""):
+    """Exit 2 and exactly one line ``finsler: error: <file>: <key> ...``."""
+    assert code == 2, err
+    assert err.startswith(f"finsler: error: {path}: ") and err.count("\n") == 1, err
+    assert "internal error" not in err and "Traceback" not in err
+    assert needle in err, err
+
+
+TWO_LINK = '[system]\npreset = "scaled_two_link"\n'
+MALFORMED = [
+    ("giat.toml", TWO_LINK + "[giat]\namplitude = 2\n", "unknown table(s) ['giat']"),
+    ("type_list.toml", TWO_LINK + '[gait]\ntype = ["sine"]\n', "gait.type must be one of"),
+    ("gait_null.json", '{"system": {"preset": "purcell"}, "gait": null}', "gait must be a table"),
+    ("big.toml", TWO_LINK + "[gait]\namplitude = " + "9" * 400 + "\n", "gait.amplitude"),
+    ("big.json", '{"system": {"length": ' + "9" * 400 + "}}", "system.length"),
+    ("deep.json", '{"system": ' + "[" * 100_000 + "]" * 100_000 + "}", "nested more than"),
+    ("deep.toml", "[system]\nlink_lengths = " + "[" * 50 + "]" * 50 + "\n", "nested more than"),
+    ("far.toml", TWO_LINK + "[gait]\namplitude = 1e4\n", "gait.amplitude: magnitude 10000"),
+    ("latin1.toml", b"[system]\n# caf\xe9\n", "not UTF-8"),
+    ("tiny.toml", "[system]\nlink_lengths = [1e-300, 1e-300]\n", "system.link_lengths"),
+    ("huge.toml", "[system]\nlink_lengths = [1, 1e300]\n", "system.link_lengths"),
+    ("drag.toml", "[system]\nlink_lengths = [1, 1]\ndrag = {forward = 1e-200}\n", "drag.forward"),
+    ("ratio.toml", "[system]\nlinklengths = [1, 1]\ndrag_ratio = 1e-300\n", "drag_ratio"),
+    ("period.toml", TWO_LINK + "[gait]\nperiod = 1e-300\n", "gait.period"),
+    ("preset.toml", '[system]\npreset = ["purcell"]\n', "unknown system preset"),
+    ("nan.json", '{"system": {"link_lengths": [NaN, 1]}}', "NaN is not a JSON number"),
+    ("twice.json", '{"system": {"preset": "purcell"}, "system": {}}', "['system'] given twice"),
+    ("links.toml", "[system]\nlink_lengths = [" + "1," * 5000 + "1]\n", "at most 1000"),
+    ("fourier.toml", TWO_LINK + '[gait]\ntype = "fourier"\ncos = [[1]]\n', "missing key(s)"),
+    ("date.toml", TWO_LINK + "[gait]\nperiod = 1979-05-27\n", "gait: period"),
+]
+
+
+@pytest.mark.parametrize(("name", "text", "needle"), MALFORMED, ids=[m[0] for m in MALFORMED])
+def test_malformed_config_names_file_and_key(tmp_path, name, text, needle):
+    path = tmp_path / name
+    (path.write_bytes if isinstance(text, bytes) else path.write_text)(text)
+    _assert_config_error(path, *_run_file(path), needle)
+
+
+def _toml(value):
+    """A TOML literal (inline tables and arrays); None has none, the caller writes JSON."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, str)):
+        return json.dumps(value)
+    if isinstance(value, float):
+        return {np.inf: "inf", -np.inf: "-inf"}.get(value, "nan" if value != value else repr(value))
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml(v) for v in value) + "]"
+    return "{" + ", ".join(f"{json.dumps(k)} = {_toml(v)}" for k, v in value.items()) + "}"
+
+
+def _has_none(value):
+    if isinstance(value, dict):
+        return any(_has_none(v) for v in value.values())
+    if isinstance(value, list):
+        return any(_has_none(v) for v in value)
+    return value is None
+
+
+VALID = {
+    "system": {"link_lengths": [0.5, 0.5], "frame": "com-mean", "drag": {"forward": 1.0}},
+    "gait": {"type": "sine", "amplitude": 0.8, "phase": 0.0, "period": 6.0},
+}
+JUNK = st.recursive(
+    st.none()
+    | st.booleans()
+    | st.integers(min_value=-(10**400), max_value=10**400)
+    | st.sampled_from([0.0, -1.0, 1e-300, 1e300, np.inf, np.nan, 2.0, 99.0, 1e5])
+    | st.text(max_size=4),
+    lambda inner: (
+        st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=3), inner, max_size=2)
+    ),
+    max_leaves=6,
+)
+PATHS = st.sampled_from(
+    [
+        ("system",),
+        ("gait",),
+        ("system", "link_lengths"),
+        ("system", "frame"),
+        ("system", "drag"),
+        ("system", "drag", "forward"),
+        ("system", "drag", "colour"),
+        ("system", "linklengths"),
+        ("system", "preset"),
+        ("gait", "type"),
+        ("gait", "amplitude"),
+        ("gait", "phase"),
+        ("gait", "period"),
+        ("gait", "points"),
+        ("giat",),
+        ("gait", "amplitud"),
+    ]
+)
+
+
+@settings(max_examples=80, deadline=None, database=None, derandomize=True)
+@given(st.lists(st.tuples(PATHS, JUNK), min_size=1, max_size=3), st.booleans())
+def test_fuzzed_configs_fail_in_one_line_naming_the_file(edits, as_json):
+    """A valid config with values replaced by junk: it runs (exit 0), or it ends in exactly
+    one line ``finsler: error: <file>: ...`` with status 2 — never 1, a traceback, or an
+    internal error."""
+    config = json.loads(json.dumps(VALID))
+    for keys, value in edits:
+        table = config
+        for key in keys[:-1]:
+            if not isinstance(table.get(key), dict):
+                table[key] = {}
+            table = table[key]
+        table[keys[-1]] = value
+    as_json = as_json or _has_none(config)
+    with tempfile.TemporaryDirectory() as work:
+        path = Path(work) / ("c.json" if as_json else "c.toml")
+        if as_json:
+            path.write_text(json.dumps(config))  # NaN/Infinity/huge ints as Python writes them
+        else:
+            path.write_text(
+                "".join(f"{k} = {_toml(v)}\n" for k, v in config.items() if not isinstance(v, dict))
+                + "".join(
+                    f"[{k}]\n"
+                    + "".join(f"{json.dumps(kk)} = {_toml(vv)}\n" for kk, vv in v.items())
+                    for k, v in config.items()
+                    if isinstance(v, dict)
+                )
+            )
+        code, err = _run_file(path)
+        if code:
+            _assert_config_error(path, code, err)
+        else:
+            assert err == "", err
+
+
+# ---------------------------------------------------------------------- command-line behaviour
+def test_plot_without_suffix_writes_and_reports_png(tmp_path, capsys):
+    target = tmp_path / "motility"
+    code, out, _ = run(
+        capsys, "connection", "scaled_two_link", "--points", "3", "--plot", str(target)
+    )
+    png = tmp_path / "motility.png"
+    assert code == 0 and f"wrote {png}\n" in out
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and not target.exists()
+
+
+def test_negative_numbers_in_scientific_notation_are_values(capsys):
+    code, out, _ = run(capsys, "gait", "scaled_two_link", "--offset", "-1e-2", "--json")
+    ref = gait_cost(scaled_two_link(), SineGait(1.0, offset=-0.01))
+    assert code == 0 and json.loads(out)["displacement"] == ref.displacement.tolist()
+    code, out, _ = run(capsys, "connection", "scaled_three_link", "--at", "-1e-1", "2E-1")
+    assert code == 0 and "connection fan at alpha = (-0.1, +0.2)" in out
+
+
+def test_repeated_param_is_rejected(capsys):
+    code, _, err = run(capsys, "sweep", "--param", "amplitude=1", "--param", "amplitude=2")
+    assert code == 2 and err == (
+        "finsler: error: --param amplitude: given twice; give each parameter once\n"
+    )
+
+
+@pytest.mark.parametrize(
+    ("option", "name", "needle"),
+    [
+        ("--rrd", "log.txt", "must end in .rrd"),
+        ("--rrd", "no/log.rrd", "does not exist"),
+        ("--plot", "fig.gif", "must end in .png or .pdf"),
+        ("--plot", ".", "is a folder"),
+    ],
+)
+def test_optimize_checks_outputs_before_optimising(
+    monkeypatch, tmp_path, capsys, option, name, needle
+):
+    import analysis.optimal
+
+    def never(*args, **kwargs):
+        raise AssertionError("optimize_gait ran before the output paths were checked")
+
+    monkeypatch.setattr(analysis.optimal, "optimize_gait", never)
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run(capsys, "optimize", "scaled_two_link", option, name)
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert err.startswith(f"finsler: error: {option} {name}: ") and needle in err
+
+
+def test_argparse_errors_are_one_line(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["gait", "scaled_two_link", "--samples", "many"])
+    err = capsys.readouterr().err
+    assert info.value.code == 2 and err.count("\n") == 1
+    assert err.startswith("finsler: error: gait: argument --samples: invalid int value")
+
+
+def test_ctrl_c_is_one_line_and_status_130(monkeypatch, capsys):
+    import analysis.cost
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(analysis.cost, "gait_cost", interrupted)
+    code, _, err = run(capsys, "gait", "scaled_two_link")
+    assert code == 130 and err == "finsler: interrupted\n"
+
+
+def test_interrupted_sweep_keeps_finished_points(monkeypatch, tmp_path, capsys):
+    """Ctrl-C at the third point: the two finished rows go to out.partial.csv, with the
+    values sweep_point gives at those points (called directly)."""
+    import analysis.app.cli as cli
+
+    calls = []
+
+    def point(**kwargs):
+        calls.append(kwargs)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return sweep_point(**kwargs)
+
+    monkeypatch.setattr(cli, "sweep_point", point)
+    csv = tmp_path / "out.csv"
+    code, _, err = run(
+        capsys,
+        "sweep",
+        "--param",
+        "amplitude=0.5,1,1.5,2",
+        "--measure",
+        "displacement",
+        "--csv",
+        str(csv),
+    )
+    partial = tmp_path / "out.partial.csv"
+    assert code == 130 and not csv.exists()
+    assert (
+        err.splitlines()[-1]
+        == f"finsler: interrupted: 2 of 4 points finished; they are in {partial}"
+    )
+    lines = partial.read_text().splitlines()
+    assert lines[0] == "amplitude,dx,dy,dtheta" and len(lines) == 3
+    for line, kwargs in zip(lines[1:], calls[:2], strict=True):
+        ref = sweep_point(**kwargs)
+        assert [float(v) for v in line.split(",")] == [
+            kwargs["amplitude"],
+            ref["dx"],
+            ref["dy"],
+            ref["dtheta"],
+        ]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("workers", [[], ["--workers", "2"]])
+def test_sigint_during_a_real_sweep(tmp_path, workers):
+    """A real SIGINT to a running `finsler sweep` and its workers: status 130, no traceback,
+    the last line says where the finished points are, and that file holds complete rows of
+    grid points."""
+    import signal
+    import time
+
+    proc = subprocess.Popen(
+        [
+            FINSLER,
+            "sweep",
+            "--param",
+            "amplitude=0.5:1.5:2000",
+            "--measure",
+            "displacement",
+            *workers,
+        ],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    time.sleep(4.0)  # start-up and a few points; the count that finished does not matter
+    os.killpg(proc.pid, signal.SIGINT)  # as Ctrl-C does: to the workers too
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and "Traceback" not in err, err
+    partial = tmp_path / "finsler-sweep.partial.csv"
+    last = err.splitlines()[-1]  # after the progress bar (stderr is not a terminal here)
+    assert last.startswith("finsler: interrupted: ") and last.endswith(
+        f"they are in {partial.name}"
+    )
+    rows = partial.read_text().splitlines()
+    grid = np.linspace(0.5, 1.5, 2000)
+    for row in rows[1:]:
+        values = [float(v) for v in row.split(",")]
+        assert len(values) == 4 and values[0] in grid and np.isfinite(values).all()
+
+
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        (
+            ["sweep", "--param", "amplitude=1:2:100000000"],
+            "--param amplitude: 1e+08 points need about 200 GB",
+        ),
+        (
+            ["sweep", "--param", "amplitude=1:2:10000", "--param", "drag_ratio=1:2:10000"],
+            "--param: the grid: 1e+08 points",
+        ),
+        (
+            ["connection", "purcell", "--points", "2000", "--grid-plot", "g.png"],
+            "--points 2000 with --grid-plot",
+        ),
+        (
+            ["connection", "purcell", "--points", "5000", "--mat", "g.mat"],
+            "--points 5000 with --mat",
+        ),
+        (
+            ["connection", "scaled_two_link", "--points", "100000000"],
+            "--points 100000000: 1e+08 points",
+        ),
+    ],
+)
+def test_oversized_grids_are_refused_up_front_with_an_estimate(
+    monkeypatch, tmp_path, capsys, argv, needle
+):
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and out == "" and err.count("\n") == 1, err
+    assert needle in err and " GB" in err and not list(tmp_path.iterdir())

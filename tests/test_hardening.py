@@ -446,3 +446,21 @@ def test_recordings_pass_rerun_verify(tmp_path, run):
         )
         out = subprocess.run([rerun, "rrd", "verify", str(path)], capture_output=True, text=True)
         assert out.returncode == 0, out.stdout + out.stderr
+
+
+# ---------------------------------------------------------------------- valid extremes
+def test_reversed_waypoint_gait_keeps_a_leg_shorter_than_float_spacing():
+    """times 1e-17 after 0: period - times rounds that leg to zero length near the period;
+    reversed() keeps it one float step long. Reference: the definition alpha_r(t) =
+    alpha(-t), checked at sample times, and reversing twice gives back the waypoints."""
+    gait = WaypointGait([[0, 0], [1, 0], [1, 1], [0, 0]], period=1.0, times=[0, 1e-17, 0.5, 1.0])
+    back = gait.reversed()
+    assert np.all(np.diff(back.times) > 0) and back.times[0] == 0 and back.times[-1] == 1.0
+    t = np.linspace(0.01, 0.99, 41)
+    np.testing.assert_allclose(back(t), gait(-t), atol=1e-15)
+    again = back.reversed()
+    np.testing.assert_array_equal(again.points, gait.points)
+    np.testing.assert_allclose(again.times, gait.times, atol=2e-16)
+    # an ordinary gait's reversal is exactly period - times[::-1]
+    plain = WaypointGait([[0, 0], [1, 0], [1, 1], [0, 0]], period=2.0, times=[0, 0.5, 1.25, 2.0])
+    assert plain.reversed().times.tolist() == [0.0, 0.75, 1.5, 2.0]

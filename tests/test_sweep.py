@@ -10,7 +10,7 @@ import sys
 import numpy as np
 import pytest
 
-from analysis.sweep import SweepError, SweepTable, sweep
+from analysis.sweep import SweepError, SweepInterrupted, SweepTable, sweep
 from systems import LinkChain, ScaledDrag
 
 
@@ -160,3 +160,32 @@ def test_table_is_frozen():
     table = SweepTable(("a",), ("value",), ((1, 2),))
     with pytest.raises(AttributeError):
         table.rows = ()
+
+
+def _stops_at(k):
+    """A point function that is interrupted (Ctrl-C) at its k-th call."""
+    calls = []
+
+    def function(a, b):
+        calls.append((a, b))
+        if len(calls) == k:
+            raise KeyboardInterrupt
+        return {"sum": a + b}
+
+    return function
+
+
+def test_interrupted_sweep_returns_the_finished_points():
+    with pytest.raises(SweepInterrupted) as info:
+        sweep(_stops_at(4), {"a": [1, 2], "b": [10, 20, 30]}, progress=False)
+    stop = info.value
+    assert isinstance(stop, KeyboardInterrupt) and stop.total == 6
+    # the first three points of the product order, each with its own sum
+    assert stop.table.rows == ((1, 10, 11), (1, 20, 21), (1, 30, 31))
+    assert "3 of 6 points finished" in str(stop)
+
+
+def test_sweep_interrupted_before_any_point_has_an_empty_table():
+    with pytest.raises(SweepInterrupted) as info:
+        sweep(_stops_at(1), {"a": [1], "b": [2]}, progress=False)
+    assert info.value.table.rows == () and info.value.table.columns == ("a", "b")

@@ -87,12 +87,12 @@ _CSV = (None, None)
 def _output_path(text, option, suffixes, default):
     """``text`` as an output file, checked before any work: suffix, folder, writable."""
     path = Path(text)
+    if path.is_dir() or not path.name or str(text).endswith(os.sep):
+        raise UsageError(f"{option} {text}: is a folder, give a file name")
     if not path.suffix and default:
         path = path.with_name(path.name + default)
     if suffixes is not None and path.suffix.lower() not in suffixes:
         raise UsageError(f"{option} {text}: must end in {' or '.join(suffixes)}")
-    if path.is_dir():
-        raise UsageError(f"{option} {text}: is a folder, give a file name")
     folder = path.parent
     if not folder.is_dir():
         raise UsageError(f"{option} {text}: folder {folder} does not exist")
