@@ -649,3 +649,55 @@ def test_oversized_grids_are_refused_up_front_with_an_estimate(
     code, out, err = run(capsys, *argv)
     assert code == 2 and out == "" and err.count("\n") == 1, err
     assert needle in err and " GB" in err and not list(tmp_path.iterdir())
+
+
+@pytest.mark.slow
+def test_paper_runs_from_an_installed_wheel(tmp_path):
+    """`pip install` of a wheel built from this tree, used outside the checkout: the papers
+    ship inside the package, are copied into ./papers/NAME and run there; the installed
+    copy stays byte-identical to the wheel's."""
+    import site
+    import zipfile
+
+    repo = Path(__file__).resolve().parents[1]
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}  # not the checkout
+    wheels = tmp_path / "whl"
+    pip_wheel = [sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", wheels, repo]
+    subprocess.run(pip_wheel, check=True, env=env)
+    (wheel,) = wheels.glob("*.whl")
+    venv = tmp_path / "venv"
+    subprocess.run([sys._base_executable, "-m", "venv", venv], check=True, env=env)
+    (venv_site,) = venv.glob("lib/python*/site-packages")
+    # the dependencies from this environment: plain path lines, so that its .pth files (the
+    # editable install pointing at a checkout) are not processed
+    (venv_site / "deps.pth").write_text("\n".join(site.getsitepackages()) + "\n")
+    pip_install = [venv / "bin" / "python", "-m", "pip", "install", "-q", "--no-deps", wheel]
+    subprocess.run(pip_install, check=True, env=env)
+    work = tmp_path / "work"
+    work.mkdir()
+
+    def finsler(*argv):
+        return subprocess.run(
+            [venv / "bin" / "finsler", *argv], cwd=work, env=env, capture_output=True, text=True
+        )
+
+    where = subprocess.run(
+        [venv / "bin" / "python", "-c", "import analysis; print(analysis.__file__)"],
+        cwd=work,
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    assert where.startswith(str(venv_site)), where
+    listing = finsler("paper")
+    assert listing.returncode == 0, listing.stderr
+    assert "scales_and_locomotion" in listing.stdout and "three_link_scales" in listing.stdout
+    run = finsler("paper", "scales_and_locomotion")
+    assert run.returncode == 0, run.stderr
+    copy = work / "papers" / "scales_and_locomotion"
+    assert f"copied the installed paper scales_and_locomotion to {copy}" in run.stdout
+    assert f"wrote 6 figures to {copy / 'out'} and {copy / 'CLAIMS.md'}" in run.stdout
+    with zipfile.ZipFile(wheel) as archive:
+        shipped = [n for n in archive.namelist() if n.startswith("analysis/app/papers/")]
+        assert shipped and all((venv_site / n).read_bytes() == archive.read(n) for n in shipped)

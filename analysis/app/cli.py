@@ -368,16 +368,14 @@ def _cmd_optimize(args):
 
 
 # ---------------------------------------------------------------------- paper
-def _papers_root():
-    return Path(__file__).resolve().parents[2] / "papers"
-
-
 def _cmd_paper(args):
-    root = _papers_root()
+    from analysis.app.demo import paper_workspace, papers_root
+
+    root = papers_root()
     papers = sorted(p.parent.name for p in root.glob("*/run.py")) if root.is_dir() else []
+    if not papers:
+        raise UsageError(f"no paper folders found in {root}; they ship with the source tree")
     if args.name is None:
-        if not papers:
-            raise UsageError(f"no paper folders found in {root}")
         print("paper folders (run one with: finsler paper NAME [-- options]):")
         for name in papers:
             print(f"  {name}")
@@ -385,8 +383,9 @@ def _cmd_paper(args):
     if args.name not in papers:
         raise UsageError(f"unknown paper {args.name!r}; available: {papers}")
     extra = args.extra[1:] if args.extra[:1] == ["--"] else args.extra
-    command = [sys.executable, str(root / args.name / "run.py"), *extra]
-    return subprocess.run(command, cwd=root.parent, check=False).returncode
+    work = paper_workspace([args.name])
+    command = [sys.executable, str(work / "papers" / args.name / "run.py"), *extra]
+    return subprocess.run(command, cwd=work, check=False).returncode
 
 
 # ---------------------------------------------------------------------- sweep
@@ -666,7 +665,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "paper",
         help="reproduce a paper folder (papers/NAME/run.py); no NAME lists them",
-        description="Runs papers/NAME/run.py from the repository root; options after -- are "
+        description="Runs papers/NAME/run.py from the repository root (an installed package "
+        "first copies the paper into ./papers/NAME and runs it there); options after -- are "
         "passed on (e.g. finsler paper three_link_scales -- --quick).",
     )
     p.add_argument("name", nargs="?", metavar="NAME")
