@@ -701,3 +701,37 @@ def test_paper_runs_from_an_installed_wheel(tmp_path):
     with zipfile.ZipFile(wheel) as archive:
         shipped = [n for n in archive.namelist() if n.startswith("analysis/app/papers/")]
         assert shipped and all((venv_site / n).read_bytes() == archive.read(n) for n in shipped)
+
+
+@pytest.mark.parametrize(
+    ("error", "status", "line"),
+    [
+        (
+            MemoryError(),
+            1,
+            "finsler: error: out of memory; use a smaller grid, fewer points or fewer links\n",
+        ),
+        (
+            OSError(28, "No space left on device"),
+            1,
+            "finsler: error: [Errno 28] No space left on device\n",
+        ),
+        (
+            RuntimeError("a\nb"),
+            1,
+            "finsler: internal error: RuntimeError: a b (run with --debug for the traceback)\n",
+        ),
+        (KeyboardInterrupt(), 130, "finsler: interrupted\n"),
+    ],
+)
+def test_every_failure_in_main_is_one_line_with_its_status(
+    monkeypatch, capsys, error, status, line
+):
+    import analysis.cost
+
+    def fail(*args, **kwargs):
+        raise error
+
+    monkeypatch.setattr(analysis.cost, "gait_cost", fail)
+    code, _, err = run(capsys, "gait", "scaled_two_link")
+    assert (code, err) == (status, line)

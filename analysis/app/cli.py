@@ -65,13 +65,16 @@ _BYTES_PER_SWEEP_POINT = 2e3  # point, result and row (~0.8 kB measured) plus fu
 
 
 def _check_memory(cells, per_cell, what, advice):
-    """Refuse (``UsageError``) when ``cells * per_cell`` bytes exceed the budget."""
+    """Refuse (``UsageError``) when ``cells * per_cell`` bytes exceed the budget.
+
+    ``advice`` is formatted with ``allowed``, the number of cells that fit.
+    """
     if cells * per_cell > _MEMORY_BUDGET:
         allowed = int(_MEMORY_BUDGET // per_cell)
         raise UsageError(
             f"{what}: {cells:.6g} points need about {cells * per_cell / 1e9:.3g} GB "
-            f"(~{per_cell:.3g} bytes each); at most {allowed} fit in "
-            f"{_MEMORY_BUDGET / 1e9:.3g} GB: {advice}"
+            f"(~{per_cell / 1e3:.3g} kB each), more than the {_MEMORY_BUDGET / 1e9:.3g} GB "
+            f"budget; {advice.format(allowed=allowed, root=math.isqrt(allowed))}"
         )
 
 
@@ -191,19 +194,13 @@ def _cmd_connection(args):
         raise UsageError(f"--points must be >= 2, got {args.points}")
     for option, used in (("--mat", args.mat), ("--grid-plot", args.grid_plot and m == 2)):
         if used:
+            advice = "use --points <= {root}" if m == 2 else "use --points <= {allowed}"
             cells = float(args.points) ** m
             _check_memory(
-                cells,
-                _BYTES_PER_CELL[option],
-                f"--points {args.points} with {option}",
-                "use fewer --points",
+                cells, _BYTES_PER_CELL[option], f"--points {args.points} with {option}", advice
             )
-    _check_memory(
-        float(args.points),
-        _BYTES_PER_CELL["table"],
-        f"--points {args.points}",
-        "use fewer --points",
-    )
+    per_point = _BYTES_PER_CELL["table"]
+    _check_memory(args.points, per_point, f"--points {args.points}", "use --points <= {allowed}")
     axis = np.linspace(lo, hi, args.points)
     if args.mat:
         from analysis.sysplotter import export_mat
@@ -299,7 +296,9 @@ def _cmd_gait(args):
     try:
         cost = gait_cost(system, gait)
     except RuntimeError as exc:  # the integrator could not locate the drag-pattern switches
-        raise UsageError(f"{where}: cannot integrate this gait ({exc}); try a smaller amplitude") from None
+        raise UsageError(
+            f"{where}: cannot integrate this gait ({exc}); try a smaller amplitude"
+        ) from None
     result = {
         "displacement": cost.displacement.tolist(),
         "energy": cost.energy,
@@ -451,7 +450,9 @@ def _parse_values(name, text):
             start, stop, count = float(start), float(stop), int(count)
             if count < 1:
                 raise UsageError(f"--param {name}: COUNT must be >= 1, got {count}")
-            _check_memory(count, _BYTES_PER_SWEEP_POINT, f"--param {name}", "use a smaller COUNT")
+            _check_memory(
+                count, _BYTES_PER_SWEEP_POINT, f"--param {name}", "use COUNT <= {allowed}"
+            )
             values = np.linspace(start, stop, count).tolist()
         else:
             values = [float(v) for v in text.split(",")]
@@ -487,7 +488,9 @@ def _sweep_grid(params):
             f"give at least one --param NAME=VALUES; sweepable: {sorted(SWEEP_DEFAULTS)}"
         )
     points = math.prod(len(v) for v in grid.values())
-    _check_memory(points, _BYTES_PER_SWEEP_POINT, "--param: the grid", "sweep fewer points")
+    _check_memory(
+        points, _BYTES_PER_SWEEP_POINT, "--param: the grid", "sweep at most {allowed} points"
+    )
     return grid
 
 
