@@ -717,9 +717,9 @@ def test_paper_runs_from_an_installed_wheel(tmp_path):
             "finsler: error: [Errno 28] No space left on device\n",
         ),
         (
-            RuntimeError("a\nb"),
+            LookupError("a\nb"),
             1,
-            "finsler: internal error: RuntimeError: a b (run with --debug for the traceback)\n",
+            "finsler: internal error: LookupError: a b (run with --debug for the traceback)\n",
         ),
         (KeyboardInterrupt(), 130, "finsler: interrupted\n"),
     ],
