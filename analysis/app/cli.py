@@ -48,7 +48,7 @@ examples:
   finsler sweep --param drag_bw_ratio=1,2,4,8 --param amplitude=0.5:1.5:3 --csv out.csv
 
 SYSTEM is a preset ({presets}) or a .toml/.json file with a [system] table
-(and optionally a [gait] table); see analysis/config.py for the format.
+(and optionally a [gait] table); the format is in docs/cli.md.
 """
 
 
