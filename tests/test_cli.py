@@ -637,6 +637,19 @@ def test_sigint_during_a_real_sweep(tmp_path, workers):
             "--points 5000 with --mat",
         ),
         (
+            [
+                "gait",
+                "scaled_two_link",
+                "--rrd",
+                "r.rrd",
+                "--samples",
+                "2000000",
+                "--periods",
+                "1000",
+            ],
+            "--samples 2000000 x --periods 1000: 2e+09 points",
+        ),
+        (
             ["connection", "scaled_two_link", "--points", "100000000"],
             "--points 100000000: 1e+08 points",
         ),
@@ -722,6 +735,12 @@ def test_paper_runs_from_an_installed_wheel(tmp_path):
             "finsler: internal error: LookupError: a b (run with --debug for the traceback)\n",
         ),
         (KeyboardInterrupt(), 130, "finsler: interrupted\n"),
+        (
+            RuntimeError("switches not located"),
+            2,
+            "finsler: error: gait: cannot integrate this gait (switches not located); a smaller "
+            "amplitude or fewer --samples may help\n",
+        ),
     ],
 )
 def test_every_failure_in_main_is_one_line_with_its_status(

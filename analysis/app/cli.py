@@ -60,7 +60,8 @@ def _error_line(exc) -> str:
 # tracemalloc on scaled_three_link): beyond the budget a command refuses up front, with the
 # estimate, instead of growing until the machine kills it.
 _MEMORY_BUDGET = 2e9
-_BYTES_PER_CELL = {"--grid-plot": 60e3, "--mat": 2.5e3, "table": 200.0}
+# (a recorded sample: ~8 kB of resident memory measured by /usr/bin/time at 20000 samples)
+_BYTES_PER_CELL = {"--grid-plot": 60e3, "--mat": 2.5e3, "table": 200.0, "recording": 10e3}
 _BYTES_PER_SWEEP_POINT = 2e3  # point, result and row (~0.8 kB measured) plus futures and CSV
 
 
@@ -286,6 +287,18 @@ def _fan_grid(system, axis, path):
 
 
 # ---------------------------------------------------------------------- gait
+@contextlib.contextmanager
+def _integrating(where):
+    """The integrator's ``RuntimeError`` (switches not located, no convergence) as bad input."""
+    try:
+        yield
+    except RuntimeError as exc:
+        raise UsageError(
+            f"{where}: cannot integrate this gait ({exc}); a smaller amplitude or fewer "
+            f"--samples may help"
+        ) from None
+
+
 def _cmd_gait(args):
     from analysis.app.config import system_from_spec
     from analysis.cost import gait_cost
@@ -293,12 +306,15 @@ def _cmd_gait(args):
     _check_outputs(args, rrd=_RRD)
     system = system_from_spec(args.system)
     gait, where = _gait(args, system)
-    try:
+    if args.rrd:
+        _check_memory(
+            args.samples * args.periods,
+            _BYTES_PER_CELL["recording"],
+            f"--samples {args.samples} x --periods {args.periods}",
+            "record at most {allowed} samples in all",
+        )
+    with _integrating(where):
         cost = gait_cost(system, gait)
-    except RuntimeError as exc:  # the integrator could not locate the drag-pattern switches
-        raise UsageError(
-            f"{where}: cannot integrate this gait ({exc}); try a smaller amplitude"
-        ) from None
     result = {
         "displacement": cost.displacement.tolist(),
         "energy": cost.energy,
@@ -325,7 +341,8 @@ def _cmd_gait(args):
         from analysis.integrate import trajectory
         from analysis.output.recording import record_trajectory
 
-        traj = trajectory(system, gait, n_samples=args.samples)
+        with _integrating(where):
+            traj = trajectory(system, gait, n_samples=args.samples)
         path = record_trajectory(traj, system, args.rrd, periods=args.periods)
         print(f"wrote {path}  (open with: rerun {path})")
     return 0
