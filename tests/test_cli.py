@@ -357,7 +357,7 @@ MALFORMED = [
     ("preset.toml", '[system]\npreset = ["purcell"]\n', "unknown system preset"),
     ("nan.json", '{"system": {"link_lengths": [NaN, 1]}}', "NaN is not a JSON number"),
     ("twice.json", '{"system": {"preset": "purcell"}, "system": {}}', "['system'] given twice"),
-    ("links.toml", "[system]\nlink_lengths = [" + "1," * 5000 + "1]\n", "at most 1000"),
+    ("links.toml", "[system]\nlink_lengths = [" + "1," * 5000 + "1]\n", "at most 100 are allowed"),
     ("fourier.toml", TWO_LINK + '[gait]\ntype = "fourier"\ncos = [[1]]\n', "missing key(s)"),
     ("date.toml", TWO_LINK + "[gait]\nperiod = 1979-05-27\n", "gait: period"),
 ]

@@ -79,7 +79,9 @@ _SYSPLOTTER_KEYS = {
 _DRAG_KEYS = {"scaled": {"forward", "backward", "lateral"}, "viscous": {"longitudinal", "lateral"}}
 TABLES = ("system", "gait")
 MAX_DEPTH = 6  # deepest nesting a valid file needs: system.drag[i].forward (3)
-MAX_LINKS = 1000  # the chain stores link-by-link matrices: memory grows with n_links**2
+# A gait of a 100-link chain already runs minutes (0.4 GB after 5 min; 50 links: 7 s, 0.09 GB);
+# 1000 links grew past 1.6 GB in 2 min.
+MAX_LINKS = 100
 # (smallest, largest) magnitude of a non-zero value. Lengths and drag coefficients enter the
 # dissipation as products like drag * length**3 and its 3x3 inverse: within these ranges all
 # of them stay normal floats; angles beyond 100 rad (16 turns) make the drag-pattern switches
