@@ -519,8 +519,7 @@ def read_connection(path):
             # a 1-D field is a column or a row; a 2-D+ one has exactly the grid's shape
             if entry.reshape(-1).shape != shape if m == 1 else entry.shape != shape:
                 raise ValueError(
-                    f"{_where(path)}: {name} must have the grid's shape {shape}, "
-                    f"got {entry.shape}"
+                    f"{_where(path)}: {name} must have the grid's shape {shape}, got {entry.shape}"
                 )
             a[..., i, j] = entry.reshape(shape)
     return grids, a
