@@ -754,3 +754,18 @@ def test_every_failure_in_main_is_one_line_with_its_status(
     monkeypatch.setattr(analysis.cost, "gait_cost", fail)
     code, _, err = run(capsys, "gait", "scaled_two_link")
     assert (code, err) == (status, line)
+
+
+def test_outputs_appear_whole_or_not_at_all(tmp_path):
+    from analysis._files import atomic_path
+
+    target = tmp_path / "table.csv"
+    target.write_text("old\n")
+    with pytest.raises(KeyboardInterrupt), atomic_path(target) as temp:
+        temp.write_text("half a ta")  # interrupted mid-write
+        raise KeyboardInterrupt
+    assert target.read_text() == "old\n" and os.listdir(tmp_path) == ["table.csv"]
+    with atomic_path(target) as temp:
+        assert temp.parent == tmp_path and temp.suffix == ".csv"  # writers pick formats by suffix
+        temp.write_text("new\n")
+    assert target.read_text() == "new\n" and os.listdir(tmp_path) == ["table.csv"]
