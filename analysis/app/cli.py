@@ -20,7 +20,6 @@ import numbers
 import os
 import re
 import signal
-import subprocess
 import sys
 import threading
 from pathlib import Path
@@ -385,7 +384,7 @@ def _cmd_optimize(args):
 
 # ---------------------------------------------------------------------- paper
 def _cmd_paper(args):
-    from analysis.app.demo import paper_workspace, papers_root
+    from analysis.app.demo import load_paper, paper_workspace, papers_root
 
     root = papers_root()
     papers = sorted(p.parent.name for p in root.glob("*/run.py")) if root.is_dir() else []
@@ -399,9 +398,8 @@ def _cmd_paper(args):
     if args.name not in papers:
         raise UsageError(f"unknown paper {args.name!r}; available: {papers}")
     extra = args.extra[1:] if args.extra[:1] == ["--"] else args.extra
-    work = paper_workspace([args.name])
-    command = [sys.executable, str(work / "papers" / args.name / "run.py"), *extra]
-    return subprocess.run(command, cwd=work, check=False).returncode
+    # in this process, so that Ctrl-C and failures end in one line like every command
+    return load_paper(args.name, paper_workspace([args.name])).main(extra) or 0
 
 
 # ---------------------------------------------------------------------- sweep
@@ -685,9 +683,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "paper",
         help="reproduce a paper folder (papers/NAME/run.py); no NAME lists them",
-        description="Runs papers/NAME/run.py from the repository root (an installed package "
-        "first copies the paper into ./papers/NAME and runs it there); options after -- are "
-        "passed on (e.g. finsler paper three_link_scales -- --quick).",
+        description="Runs the main() of papers/NAME/run.py of the checkout (an installed "
+        "package first copies the paper into ./papers/NAME and runs that copy); options after "
+        "-- are passed on (e.g. finsler paper three_link_scales -- --quick).",
     )
     p.add_argument("name", nargs="?", metavar="NAME")
     p.add_argument("extra", nargs=argparse.REMAINDER, help="options for run.py (after --)")
