@@ -757,7 +757,7 @@ def test_every_failure_in_main_is_one_line_with_its_status(
 
 
 def test_outputs_appear_whole_or_not_at_all(tmp_path):
-    from analysis._files import atomic_path
+    from analysis.files import atomic_path
 
     target = tmp_path / "table.csv"
     target.write_text("old\n")

@@ -29,7 +29,7 @@ import numpy as np
 
 # Only what `finsler --help` needs is imported here; each command imports its own work, so
 # that start-up stays close to `import numpy` (measured in BENCHMARKS.md).
-from analysis._files import atomic_path
+from analysis.files import atomic_path
 from analysis.app.errors import ConfigError, UsageError
 from analysis.sweep import SweepError, SweepInterrupted
 from systems.presets import PRESETS as SYSTEM_PRESETS
@@ -59,8 +59,10 @@ def _error_line(exc) -> str:
 # tracemalloc on scaled_three_link): beyond the budget a command refuses up front, with the
 # estimate, instead of growing until the machine kills it.
 _MEMORY_BUDGET = 2e9
-# (a recorded sample: ~8 kB of resident memory measured by /usr/bin/time at 20000 samples)
-_BYTES_PER_CELL = {"--grid-plot": 60e3, "--mat": 2.5e3, "table": 200.0, "recording": 10e3}
+# (a recorded sample: ~8 kB of resident memory measured by /usr/bin/time at 20000 samples;
+# a --grid-plot cell ~0.3 kB, computed in blocks by fan_maps: 100 -> 109 MB from 20 to 180
+# points on scaled_three_link, so 1 kB leaves a margin for the figure's images)
+_BYTES_PER_CELL = {"--grid-plot": 1e3, "--mat": 2.5e3, "table": 200.0, "recording": 10e3}
 _BYTES_PER_SWEEP_POINT = 2e3  # point, result and row (~0.8 kB measured) plus futures and CSV
 
 
@@ -273,14 +275,12 @@ def _connection_fan(system, args):
 
 
 def _fan_grid(system, axis, path):
-    from analysis.height import fan_grid
-    from analysis.output.height_plots import plot_fan_maps
+    from analysis.output.height_plots import fan_maps, plot_fan_maps
 
-    grid = np.stack(np.meshgrid(axis, axis, indexing="ij"), axis=-1)
-    fan = fan_grid(system, grid)
-    counts = fan.n_sectors
+    maps = fan_maps(system, axis, axis)  # in blocks: memory is that of the maps themselves
+    counts = maps.n_sectors
     print(f"cones per shape on the {axis.size}x{axis.size} grid: {counts.min()} to {counts.max()}")
-    fig = plot_fan_maps(fan, axis, axis, title=repr(system))
+    fig = plot_fan_maps(maps, axis, axis, title=repr(system))
     with atomic_path(path) as temp:
         fig.savefig(temp, dpi=110, format=path.suffix[1:])
     print(f"wrote {path}")
