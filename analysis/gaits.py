@@ -17,6 +17,8 @@ import numpy as np
 
 from finsler.validation import as_float_array, as_positive_scalar
 
+from .joint_limits import warn_degrees
+
 __all__ = ["AbstractGait", "FourierGait", "SineGait", "WaypointGait", "check_gait"]
 
 
@@ -130,6 +132,8 @@ class SineGait(AbstractGait):
         for n, a in arrays.items():
             object.__setattr__(self, n, _readonly(np.broadcast_to(a, (m,))))
         object.__setattr__(self, "period", as_positive_scalar(self.period, "period"))
+        for n in ("amplitude", "offset"):
+            warn_degrees(getattr(self, n), n, stacklevel=4)  # the caller of SineGait(...)
 
     @property
     def dim(self) -> int:
@@ -189,6 +193,8 @@ class FourierGait(AbstractGait):
             )
         object.__setattr__(self, "offset", offset)
         object.__setattr__(self, "period", as_positive_scalar(self.period, "period"))
+        for n in ("offset", "cos", "sin"):
+            warn_degrees(getattr(self, n), n, stacklevel=4)  # the caller of FourierGait(...)
 
     @property
     def dim(self) -> int:

@@ -3,12 +3,14 @@ r"""A sysplotter-style local gait optimizer: Fourier-series gait + SQP (the base
 sysplotter refines a gait by fitting it with a fourth-order Fourier series per joint and
 running a gradient-based SQP (MATLAB ``fmincon``) on the coefficients. This module does the
 same with :func:`scipy.optimize.minimize` (``method="SLSQP"``, finite-difference gradients)
-on the objectives of :func:`analysis.optimal.optimize_gait`:
+on the objectives of :func:`analysis.optimal.optimize_gait` (:mod:`analysis.objectives`):
 
 ``"displacement"``
     net x-displacement per cycle, :math:`\Delta x`;
 ``"efficiency"``
-    :math:`\Delta x / \ell` with the Finsler length :math:`\ell = \oint F(\alpha, \dot\alpha)\,dt`.
+    :math:`\Delta x / \ell` with the Finsler length :math:`\ell = \oint F(\alpha, \dot\alpha)\,dt`;
+
+or any :class:`~analysis.objectives.AbstractObjective` (another measured direction).
 
 Both are evaluated on ``n_samples`` equally spaced times, which is spectrally accurate for
 the smooth periodic integrands of a Fourier gait on a reversible system (and second-order
@@ -23,7 +25,8 @@ accurate at the pattern switches of a scaled one). Two models:
     :math:`\dot g = g\xi` to second order in :math:`\Delta t`.
 
 A joint limit :math:`|\alpha_k(t_j)| \le` ``joint_limit`` is imposed at the samples as linear
-inequality constraints on the coefficients. Like sysplotter, the result is a local optimum of
+inequality constraints on the coefficients (default for a link chain: the box in which its
+links cannot touch, :func:`~analysis.joint_limits.default_joint_limit`). Like sysplotter, the result is a local optimum of
 the start it is given and carries no bound; run it from several starts.
 """
 
@@ -38,6 +41,8 @@ from finsler import AbstractLocomotor, se2
 from finsler.validation import as_int, as_positive_scalar, check_choice
 
 from .gaits import AbstractGait, FourierGait, check_gait
+from .joint_limits import default_joint_limit, warn_degrees
+from .objectives import OBJECTIVES, as_objective
 
 __all__ = [
     "MODELS",
@@ -49,7 +54,6 @@ __all__ = [
     "turning_number",
 ]
 
-OBJECTIVES = ("displacement", "efficiency")
 MODELS = ("first_order", "exact")
 
 
@@ -136,13 +140,13 @@ def turning_number(gait: AbstractGait, n_samples: int = 4096) -> float:
 def _evaluate(system, alpha, alpha_dot, dt, objective, model):
     xi = system.body_velocity(alpha, alpha_dot)
     if model == "exact":
-        dx = se2.product(se2.exp(xi * dt))[0]
+        dx = objective.measure(se2.product(se2.exp(xi * dt)))
     else:
-        dx = float(np.sum(xi[:, 0]) * dt)
-    if objective == "displacement":
-        return dx
-    length = float(np.sum(np.sqrt(system.power(alpha, alpha_dot))) * dt)
-    return dx / length if length > 0 else 0.0
+        dx = float(np.sum(objective.measure(xi)) * dt)
+    length = 0.0  # a linear objective does not use it: skip the power evaluation
+    if objective.per_length:
+        length = float(np.sum(np.sqrt(system.power(alpha, alpha_dot))) * dt)
+    return objective.value(dx, length)
 
 
 def gait_objective(
@@ -154,7 +158,7 @@ def gait_objective(
     ----------
     system : AbstractLocomotor
     gait : AbstractGait
-    objective : {"displacement", "efficiency"}
+    objective : AbstractObjective or {"displacement", "efficiency"}
     model : {"first_order", "exact"}
     n_samples : int
         Equally spaced sample times (midpoints of ``n_samples`` equal steps).
@@ -163,7 +167,7 @@ def gait_objective(
     -------
     float
     """
-    _check_problem(system, gait, objective, model)
+    objective = _check_problem(system, gait, objective, model)
     n_samples = as_int(n_samples, "n_samples", 8)
     t = gait.period * (np.arange(n_samples) + 0.5) / n_samples
     alpha, alpha_dot = gait.state(t)
@@ -171,11 +175,13 @@ def gait_objective(
 
 
 def _check_problem(system, gait, objective, model):
+    """Raise on bad input; returns the objective as an :class:`~analysis.objectives.AbstractObjective`."""
     if not isinstance(system, AbstractLocomotor):
         raise TypeError(f"system must be an AbstractLocomotor, got {type(system).__name__}")
     check_gait(system, gait)
-    check_choice(objective, "objective", OBJECTIVES)
+    objective = as_objective(objective)
     check_choice(model, "model", MODELS)
+    return objective
 
 
 @dataclass(frozen=True)
@@ -192,7 +198,9 @@ class LocalOptimum:
         The Fourier fit of the start.
     initial_value : float
         The start's objective on the same model.
-    objective, model : str
+    objective : AbstractObjective
+        Equal to its name for the default direction.
+    model : str
     history : tuple of float
         Objective after each SQP iteration.
     success : bool
@@ -207,7 +215,7 @@ class LocalOptimum:
     value: float
     initial_gait: FourierGait
     initial_value: float
-    objective: str
+    objective: object
     model: str
     history: tuple
     success: bool
@@ -235,12 +243,14 @@ def local_optimize(
     system : AbstractLocomotor
     initial_gait : AbstractGait
         Start; it is first fitted by a Fourier series of ``n_harmonics`` (its period is kept).
-    objective : {"displacement", "efficiency"}
+    objective : AbstractObjective or {"displacement", "efficiency"}
         Maximised (see the module docstring).
     model : {"first_order", "exact"}
     joint_limit : float, optional
-        :math:`|\alpha_k(t)| \le` ``joint_limit`` at the samples; the fitted start is scaled
-        into the limit if it violates it.
+        :math:`|\alpha_k(t)| \le` ``joint_limit`` (radians) at the samples; the fitted start
+        is scaled into the limit if it violates it. Default for a
+        :class:`~systems.LinkChain`: :func:`~analysis.joint_limits.default_joint_limit`
+        (its links cannot touch); other systems: no limit.
     max_length : float, optional
         Finsler-length budget :math:`\oint F\,dt \le` ``max_length`` (a nonlinear constraint,
         as :func:`analysis.optimal.optimize_gait` uses for the displacement objective).
@@ -252,7 +262,7 @@ def local_optimize(
     -------
     LocalOptimum
     """
-    _check_problem(system, initial_gait, objective, model)
+    objective = _check_problem(system, initial_gait, objective, model)
     n_harmonics = as_int(n_harmonics, "n_harmonics", 1)
     n_samples = as_int(n_samples, "n_samples", 4 * n_harmonics + 2)
     max_iterations = as_int(max_iterations, "max_iterations", 1)
@@ -263,6 +273,10 @@ def local_optimize(
     dt = start.period / n_samples
     x0 = sampler.pack(start)
     constraints = []
+    if joint_limit is None:
+        joint_limit = default_joint_limit(system)
+    else:
+        warn_degrees(joint_limit, "joint_limit")
     if joint_limit is not None:
         limit = as_positive_scalar(joint_limit, "joint_limit")
         alpha0 = sampler.states(x0, pos, vel)[0]

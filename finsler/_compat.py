@@ -23,3 +23,18 @@ def moved_name(old: str, name: str, new: str):
         f"{old}.{name} has moved to {new}.{name}; import it from there", DeprecationWarning, 3
     )
     return getattr(importlib.import_module(new), name)
+
+
+def renamed_attribute(old: str, new: str) -> property:
+    """A read-only property ``old`` that returns attribute ``new``, with a warning.
+
+    Put it in the class body: ``gap = renamed_attribute("gap", "gap_first_order")``.
+    """
+
+    def get(self):
+        warnings.warn(
+            f"{type(self).__name__}.{old} has been renamed {new}; use that", DeprecationWarning, 2
+        )
+        return getattr(self, new)
+
+    return property(get, doc=f"Deprecated alias of :attr:`{new}`.")

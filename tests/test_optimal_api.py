@@ -71,7 +71,7 @@ def test_purcell_pipeline_both_orientations():
     assert r.orientation in ("ccw", "cw") and not r.degenerate
     assert r.bound == max(r.orientation_bounds.values())
     assert r.first_order_value <= r.bound * 1.01
-    assert r.gap == pytest.approx((r.bound - r.first_order_value) / r.bound)
+    assert r.gap_first_order == pytest.approx((r.bound - r.first_order_value) / r.bound)
     assert r.value == pytest.approx(r.first_order_value, rel=0.1)
     x = net_displacement(purcell(), r.gait)[0]
     assert x > 0

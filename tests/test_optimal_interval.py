@@ -99,7 +99,7 @@ def test_reversible_swimmer_has_no_first_order_displacement():
 def test_optimize_gait_1d_result_is_consistent():
     r = optimize_gait(scaled_two_link(), "efficiency", joint_limit=1.5, min_amplitude=0.4)
     assert r.orientation == "sweep" and not r.degenerate
-    assert r.gap == pytest.approx(0.0, abs=1e-6)  # the 1-D optimum is exact
+    assert r.gap_first_order == pytest.approx(0.0, abs=1e-6)  # the 1-D optimum is exact
     assert 2 * r.gait.amplitude[0] >= 0.8 - 1e-9
     assert np.isfinite(r.value) and r.value > 0
 

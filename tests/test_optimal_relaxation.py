@@ -184,12 +184,14 @@ def test_kkt_conditions_from_the_duals(system_factory, orientation):
     dual feasibility h(a - lambda F)_ck <= y_c . tau_k, complementary slackness on mu, the
     box conditions on the reduced gradient rho = Gy^T y1 - Gx^T y2 of u, and strong duality
     (the dual objective sum max(rho, 0) equals the primal value). With dual feasibility, that
-    dual objective bounds every feasible (u, mu), independently of the primal solution."""
+    dual objective bounds every feasible (u, mu), independently of the primal solution.
+    The problem is solved with the samples divided by max|a| (no budget: no variable scale),
+    so the duals in the original units are max|a| times cvxpy's."""
     data = sample_relaxation_data(system_factory(), ShapeGrid(2, 2.0, 14))
     lam = float(data.stroke_ratio.max()) + 0.03
     relax = GridRelaxation(data, orientation)
     sol = relax.solve(lam)
-    y1, y2 = relax.problem.constraints[0].dual_value, relax.problem.constraints[1].dual_value
+    y1, y2 = (np.abs(data.a).max() * c.dual_value for c in relax.problem.constraints[:2])
     tau = data.directions if orientation == "ccw" else -data.directions
     h = data.grid.spacing
     r = h * (data.a - lam * data.F) - (y1[:, None] * tau[:, 0] + y2[:, None] * tau[:, 1])

@@ -12,10 +12,13 @@ import numpy as np
 from scipy import optimize
 
 from analysis.gaits import FourierGait, WaypointGait
+from analysis.objectives import X_DISPLACEMENT, Efficiency
 
 from .problem import ShapeGrid, first_order_integrals
 
 __all__ = ["best_stroke", "level_set_loops", "resample_closed", "signed_area", "stroke_gait"]
+
+_RATIO = Efficiency()
 
 #: Thresholds tried on ``u / max(u)``.
 LEVELS = (0.2, 0.35, 0.5, 0.65, 0.8)
@@ -125,14 +128,16 @@ def stroke_gait(centre, direction, half_length: float) -> FourierGait:
     return FourierGait(np.asarray(centre, float), (half_length * direction)[None], np.zeros((1, 2)))
 
 
-def _stroke_efficiency(system, p):
+def _stroke_efficiency(system, p, objective):
     """First-order efficiency of an infinitesimal stroke at ``p[:2]`` along angle ``p[2]``."""
     tau = np.array([[np.cos(p[2]), np.sin(p[2])]])
-    state = system.solve(np.asarray(p[:2])[None], np.concatenate([tau, -tau]))
-    return state.body_velocity[:, 0].sum() / np.sqrt(state.power).sum()
+    measured, F = objective.rate(system.solve(np.asarray(p[:2])[None], np.concatenate([tau, -tau])))
+    return _RATIO.value(measured.sum(), F.sum())
 
 
-def best_stroke(system, data, max_length: float | None = None) -> FourierGait:
+def best_stroke(
+    system, data, max_length: float | None = None, objective=X_DISPLACEMENT
+) -> FourierGait:
     r"""The retraced stroke of best first-order efficiency, polished off the sampled grid.
 
     Starts at the best sampled corner and direction (:attr:`RelaxationData.stroke_ratio`),
@@ -140,6 +145,7 @@ def best_stroke(system, data, max_length: float | None = None) -> FourierGait:
     :math:`(A_x(\tau) + A_x(-\tau)) / (F(\tau) + F(-\tau))` over centre and angle
     (Nelder–Mead, centre kept in the box), and returns a stroke one cell long or, with
     ``max_length``, as long as that Finsler-length budget allows (inside the box).
+    ``objective`` names the measured component (the one ``data`` was sampled with).
     """
     grid = data.grid
     ratio = data.stroke_ratio
@@ -147,7 +153,9 @@ def best_stroke(system, data, max_length: float | None = None) -> FourierGait:
     centre0, d0 = data.corners.reshape(-1, 2)[c], data.directions[k]
     lim = grid.limit - grid.spacing
     res = optimize.minimize(
-        lambda p: -_stroke_efficiency(system, np.concatenate([np.clip(p[:2], -lim, lim), p[2:]])),
+        lambda p: -_stroke_efficiency(
+            system, np.concatenate([np.clip(p[:2], -lim, lim), p[2:]]), objective
+        ),
         np.concatenate([centre0, [np.arctan2(d0[1], d0[0])]]),
         method="Nelder-Mead",
         options={"xatol": 1e-6, "fatol": 1e-12, "maxiter": 400},

@@ -23,6 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize
 
+from analysis.objectives import X_DISPLACEMENT, as_objective
+
 from .problem import GL_NODES, GL_WEIGHTS, ShapeGrid, interval_integrands
 
 __all__ = ["IntervalOptimum", "best_ratio_run", "max_sum_run", "optimize_interval"]
@@ -82,13 +84,13 @@ def best_ratio_run(num, den, min_cells: int = 1, tol: float = 1e-13, max_iter: i
     return i, j, float(lam), history
 
 
-def _integrals(system, a, b):
+def _integrals(system, a, b, objective=X_DISPLACEMENT):
     r""":math:`\int_a^b d` and :math:`\int_a^b f` by composite 4-point Gauss–Legendre."""
     edges = np.linspace(a, b, _PANELS + 1)
     half = 0.5 * np.diff(edges)
     mid = 0.5 * (edges[1:] + edges[:-1])
     x = mid[:, None] + half[:, None] * GL_NODES
-    d, f = interval_integrands(system, x)
+    d, f = interval_integrands(system, x, objective)
     w = half[:, None] * GL_WEIGHTS
     return float((w * d).sum()), float((w * f).sum())
 
@@ -128,14 +130,14 @@ class IntervalOptimum:
     history: tuple
 
 
-def optimize_interval(system, objective: str, grid: ShapeGrid, min_amplitude: float = 0.0):
+def optimize_interval(system, objective, grid: ShapeGrid, min_amplitude: float = 0.0):
     """Global optimum over swept intervals ``[a, b] ⊂ [-L, L]`` with ``b - a >= 2 min_amplitude``.
 
     Parameters
     ----------
     system : AbstractDissipativeLocomotor
         ``shape_dim == 1``.
-    objective : {"displacement", "efficiency"}
+    objective : AbstractObjective or {"displacement", "efficiency"}
     grid : ShapeGrid
         ``dim == 1``.
     min_amplitude : float
@@ -145,6 +147,7 @@ def optimize_interval(system, objective: str, grid: ShapeGrid, min_amplitude: fl
     -------
     IntervalOptimum
     """
+    objective = as_objective(objective)
     h, lim = grid.spacing, grid.limit
     min_cells = max(1, int(np.ceil(2 * min_amplitude / h - 1e-9)))
     if 2 * min_amplitude > 2 * lim:
@@ -158,31 +161,28 @@ def optimize_interval(system, objective: str, grid: ShapeGrid, min_amplitude: fl
             f"at most the amplitude; use a finer grid"
         )
     x = grid.edges[:-1, None] + h * 0.5 * (1 + GL_NODES)  # 4 Gauss points per cell
-    d, f = interval_integrands(system, x)
+    d, f = interval_integrands(system, x, objective)
     cd, cf = (0.5 * h * (GL_WEIGHTS * d).sum(-1), 0.5 * h * (GL_WEIGHTS * f).sum(-1))
-    if objective == "displacement":
+    if objective.per_length:
+        i, j, _, hist = best_ratio_run(cd, cf, min_cells)
+        history = tuple(hist)
+    else:
         i, j, _ = max_sum_run(cd, min_cells)
         history = ()
 
-        def score(nd):
-            return nd[0]
-    else:
-        i, j, _, hist = best_ratio_run(cd, cf, min_cells)
-        history = tuple(hist)
-
-        def score(nd):
-            return nd[0] / nd[1]
+    def score(nd):
+        return objective.value(*nd)
 
     edges = grid.edges
     grid_value = float(score((cd[i:j].sum(), cf[i:j].sum())))
     a0, b0 = edges[i], edges[j]
     width = max(2 * min_amplitude, 1e-9)
 
-    degenerate = objective == "efficiency" and j - i == min_cells and min_amplitude == 0
+    degenerate = objective.per_length and j - i == min_cells and min_amplitude == 0
     a, b = a0, b0
     if not degenerate:  # a degenerate optimum would only shrink further: keep the grid cell
         res = optimize.minimize(
-            lambda p: -score(_integrals(system, p[0], p[1])),
+            lambda p: -score(_integrals(system, p[0], p[1], objective)),
             [a0, b0],
             method="SLSQP",
             bounds=[(max(-lim, a0 - 2 * h), a0 + 2 * h), (b0 - 2 * h, min(lim, b0 + 2 * h))],
@@ -191,13 +191,13 @@ def optimize_interval(system, objective: str, grid: ShapeGrid, min_amplitude: fl
         )
         if res.success and -res.fun >= grid_value:
             a, b = float(max(-lim, res.x[0])), float(min(lim, res.x[1]))
-    disp, length = _integrals(system, a, b)
+    disp, length = _integrals(system, a, b, objective)
     limit_value = limit_shape = float("nan")
-    if objective == "efficiency":
-        ratio = d / f
+    if objective.per_length:
+        ratio = objective.value(d, f)
         k = np.unravel_index(np.argmax(ratio), ratio.shape)
         s = optimize.minimize_scalar(
-            lambda t: -np.divide(*interval_integrands(system, t)),
+            lambda t: -objective.value(*interval_integrands(system, t, objective)),
             bounds=(max(-lim, x[k] - h), min(lim, x[k] + h)),
             method="bounded",
             options={"xatol": 1e-12},

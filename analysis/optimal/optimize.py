@@ -9,7 +9,9 @@ r"""``optimize_gait``: globally optimal gaits with a certified gap (docs/math.md
 from __future__ import annotations
 
 from analysis.gaits import SineGait, WaypointGait
+from analysis.joint_limits import default_joint_limit
 from analysis.local_optimizer import fit_fourier
+from analysis.objectives import as_objective
 from finsler import AbstractDissipativeLocomotor
 from finsler.validation import as_int, as_positive_scalar
 
@@ -33,9 +35,17 @@ def _nonneg(value, name):
 
 
 def first_order_objective(system, gait, objective):
-    """The objective of ``gait`` under the first-order model (line integrals)."""
-    x, ell = first_order_integrals(system, gait)
-    return x if objective == "displacement" else x / ell
+    """The objective of ``gait`` under the first-order model (line integrals).
+
+    Parameters
+    ----------
+    system : AbstractDissipativeLocomotor
+    gait : AbstractGait
+    objective : AbstractObjective or {"displacement", "efficiency"}
+    """
+    objective = as_objective(objective)
+    x, ell = first_order_integrals(system, gait, objective=objective)
+    return float(objective.value(x, ell))
 
 
 def optimize_gait(
@@ -58,10 +68,13 @@ def optimize_gait(
     ----------
     system : AbstractDissipativeLocomotor
         A 1-D (two-link) or 2-D (three-link) shape space.
-    objective : {"displacement", "efficiency"}
-        Net x-displacement per cycle, or that divided by the Finsler length :math:`\oint F`.
+    objective : AbstractObjective or {"displacement", "efficiency"}
+        Net x-displacement per cycle, or that divided by the Finsler length :math:`\oint F`
+        (:mod:`analysis.objectives`; an objective object may measure another direction).
     joint_limit : float, optional
-        :math:`|\alpha_k| \le` ``joint_limit`` for every joint, in ``(0, π]``; default π.
+        :math:`|\alpha_k| \le` ``joint_limit`` for every joint, in radians in ``(0, π]``;
+        default :func:`~analysis.joint_limits.default_joint_limit` (the largest box in which
+        the links of a chain cannot touch: 3.0414 for two links, 2.0375 for three equal ones).
     grid : int, optional
         Cells per axis (default :data:`DEFAULT_GRID`).
     min_amplitude : float
@@ -102,7 +115,7 @@ def optimize_gait(
     m = system.shape_dim
     if m not in DEFAULT_GRID:
         raise ValueError(f"optimize_gait handles 1-D and 2-D shape spaces, this system has m={m}")
-    limit = check_limit(joint_limit)
+    limit = check_limit(default_joint_limit(system) if joint_limit is None else joint_limit)
     shape_grid = ShapeGrid(m, limit, DEFAULT_GRID[m] if grid is None else grid)
     min_amplitude = _nonneg(min_amplitude, "min_amplitude")
     min_area = _nonneg(min_area, "min_area")
@@ -129,7 +142,7 @@ def optimize_gait(
             f"grid too coarse for min_area={min_area}: a loop needs at least 4 cells of area "
             f"{h**2:.3g}; use a finer grid"
         )
-    if max_length is not None and objective != "displacement":
+    if max_length is not None and objective.per_length:
         raise ValueError("max_length is a budget for the displacement objective")
     return _optimize_2d(
         system,
@@ -154,7 +167,7 @@ def _optimize_1d(system, objective, grid, min_amplitude):
         value=exact_objective(system, gait, objective),
         first_order_value=fo,
         bound=iv.value,
-        gap=relative_gap(iv.value, fo),
+        gap_first_order=relative_gap(iv.value, fo),
         orientation="sweep",
         degenerate=iv.degenerate,
         history=iv.history,
@@ -162,6 +175,8 @@ def _optimize_1d(system, objective, grid, min_amplitude):
         orientation_bounds={"sweep": iv.value},
         interval=iv,
         limit_value=iv.limit_value,
+        certified=True,
+        certificate_reason="exact interval optimum on the grid (no solver)",
     )
 
 
@@ -180,8 +195,8 @@ def _shrink_to_budget(system, gait, max_length):
 def _optimize_2d(
     system, objective, grid, min_area, max_length, n_directions, refine, n_harmonics, iters
 ):
-    data = sample_relaxation_data(system, grid, n_directions)
-    if objective == "displacement" and not data.reversible and max_length is None:
+    data = sample_relaxation_data(system, grid, n_directions, objective=objective)
+    if not objective.per_length and not data.reversible and max_length is None:
         raise ValueError(
             "the first-order displacement of a non-reversible system is unbounded over closed "
             "curves (retraced zig-zags add even-part displacement without end): give "
@@ -197,10 +212,10 @@ def _optimize_2d(
                 continue
             candidates.append((first_order_objective(system, loop, objective), orientation, loop))
     limit_value = float("nan")
-    if min_area == 0 and (objective == "efficiency" or not data.reversible):
-        stroke = best_stroke(system, data, max_length)
+    if min_area == 0 and (objective.per_length or not data.reversible):
+        stroke = best_stroke(system, data, max_length, objective)
         candidates.append((first_order_objective(system, stroke, objective), "stroke", stroke))
-        if objective == "efficiency":
+        if objective.per_length:
             limit_value = candidates[-1][0]
     if not candidates:
         raise RuntimeError(
@@ -217,13 +232,14 @@ def _optimize_2d(
         refinement = refine_gait(
             system, start, objective, grid.limit, max_length=max_length, max_iter=iters
         )
+    certified, reason = _certified(history)
     return OptimalGait(
         gait=gait,
         objective=objective,
         value=exact_objective(system, gait, objective),
         first_order_value=fo,
         bound=bound,
-        gap=relative_gap(bound, fo),
+        gap_first_order=relative_gap(bound, fo),
         orientation=orientation,
         degenerate=degenerate,
         history=tuple(history),
@@ -233,4 +249,15 @@ def _optimize_2d(
         refinement=refinement,
         limit_value=limit_value,
         data=data,
+        certified=certified,
+        certificate_reason=reason,
     )
+
+
+def _certified(history):
+    """Whether every orientation's bound is certified: its last solve's certificate holds."""
+    last = {step.orientation: step.certificate for step in history}
+    failed = [f"{o}: {c.reason}" for o, c in last.items() if not c.certified]
+    if failed:
+        return False, "not certified (" + "; ".join(failed) + ")"
+    return True, "certified: solver optimal, residuals and duality gap below tolerance"

@@ -6,8 +6,10 @@ and its Finsler length are line integrals of positively 1-homogeneous integrands
 .. math:: X_1[\gamma] = \oint A_x(\alpha, \dot\alpha)\,dt,\qquad
           \ell[\gamma] = \oint F(\alpha, \dot\alpha)\,dt,
 
-both independent of how the path is paced. The objectives are ``"displacement"``
-(:math:`X_1`) and ``"efficiency"`` (:math:`X_1 / \ell`). For ``m = 1`` a gait sweeps an
+both independent of how the path is paced. The objectives
+(:class:`~analysis.objectives.AbstractObjective`, by name ``"displacement"`` and
+``"efficiency"``) are :math:`X_1` and :math:`X_1 / \ell`, with :math:`A_x` replaced by the
+objective's measured component :math:`w\cdot\xi` in general. For ``m = 1`` a gait sweeps an
 interval :math:`[a, b]` once each way and
 
 .. math:: X_1 = \int_a^b d(\alpha)\,d\alpha,\quad d = A_x(\alpha,+1) + A_x(\alpha,-1),\qquad
@@ -24,7 +26,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from analysis.gaits import AbstractGait, check_gait
-from finsler.validation import as_positive_scalar, check_choice
+from analysis.joint_limits import FULL_RANGE
+from analysis.objectives import OBJECTIVES, X_DISPLACEMENT, as_objective
+from finsler.validation import as_positive_scalar
 
 __all__ = [
     "OBJECTIVES",
@@ -37,10 +41,6 @@ __all__ = [
     "interval_integrands",
 ]
 
-OBJECTIVES = ("displacement", "efficiency")
-
-#: Default joint range when no joint limit is given: the full joint angle range (−π, π).
-FULL_RANGE = np.pi
 
 _MIN_CELLS = {1: 16, 2: 8}
 
@@ -49,14 +49,19 @@ GL_NODES, GL_WEIGHTS = np.polynomial.legendre.leggauss(4)
 
 
 def check_limit(joint_limit) -> float:
-    """The joint limit as a float in ``(0, π]``; ``None`` means the full range π."""
+    """The joint limit as a float in ``(0, π]`` (radians); ``None`` means the full range π.
+
+    The optimisers' own default, when they are given ``None``, is the physical
+    :func:`~analysis.joint_limits.default_joint_limit` of the system instead.
+    """
     if joint_limit is None:
         return FULL_RANGE
     limit = as_positive_scalar(joint_limit, "joint_limit")
     if limit > FULL_RANGE:
+        hint = " (degrees? joint angles are in radians: use numpy.radians)" if limit > 2 * np.pi else ""
         raise ValueError(
             f"joint_limit must be in (0, π] (a joint angle beyond π folds the links through each "
-            f"other), got {joint_limit!r}"
+            f"other), got {joint_limit!r}{hint}"
         )
     return limit
 
@@ -116,12 +121,12 @@ class ShapeGrid:
         return np.stack(np.meshgrid(c, c, indexing="ij"), axis=-1)
 
 
-def check_objective(objective) -> str:
-    """Raise unless ``objective`` is one of :data:`OBJECTIVES`."""
-    return check_choice(objective, "objective", OBJECTIVES)
+def check_objective(objective):
+    """``objective`` as an :class:`~analysis.objectives.AbstractObjective` (a name converted)."""
+    return as_objective(objective)
 
 
-def interval_integrands(system, alpha):
+def interval_integrands(system, alpha, objective=X_DISPLACEMENT):
     r"""The 1-D integrands :math:`d(\alpha)` and :math:`f(\alpha)` at shapes ``alpha``.
 
     Parameters
@@ -129,19 +134,19 @@ def interval_integrands(system, alpha):
     system : AbstractDissipativeLocomotor
         With ``shape_dim == 1``.
     alpha : array_like, shape=[...]
+    objective : AbstractObjective
+        Whose measured component ``d`` integrates (default: x).
 
     Returns
     -------
     d, f : ndarray, shape=[...]
-        First-order x-displacement and Finsler length per unit swept angle of one
+        First-order measured displacement and Finsler length per unit swept angle of one
         back-and-forth sweep.
     """
     a = np.asarray(alpha, dtype=float)[..., None, None]
     tau = np.array([[1.0], [-1.0]])
-    state = system.solve(a, tau)
-    d = state.body_velocity[..., 0].sum(axis=-1)
-    f = np.sqrt(state.power).sum(axis=-1)
-    return d, f
+    d, f = objective.rate(system.solve(a, tau))
+    return d.sum(axis=-1), f.sum(axis=-1)
 
 
 def unit_directions(n_directions: int):
@@ -150,25 +155,26 @@ def unit_directions(n_directions: int):
     return np.stack([np.cos(th), np.sin(th)], axis=-1)
 
 
-def directional_integrands(system, alpha, directions):
-    r"""First-order x-velocity and Finsler norm at shapes and unit directions.
+def directional_integrands(system, alpha, directions, objective=X_DISPLACEMENT):
+    r"""First-order measured velocity and Finsler norm at shapes and unit directions.
 
     Parameters
     ----------
     system : AbstractDissipativeLocomotor
     alpha : ndarray, shape=[..., m]
     directions : ndarray, shape=[J, m]
+    objective : AbstractObjective
+        Whose measured component ``a`` is (default: x).
 
     Returns
     -------
     a, F : ndarray, shape=[..., J]
-        :math:`A_x(\alpha, \tau_k)` and :math:`F(\alpha, \tau_k)`.
+        :math:`A_x(\alpha, \tau_k)` (in general :math:`w\cdot A`) and :math:`F(\alpha, \tau_k)`.
     """
-    state = system.solve(np.asarray(alpha)[..., None, :], directions)
-    return state.body_velocity[..., 0], np.sqrt(state.power)
+    return objective.rate(system.solve(np.asarray(alpha)[..., None, :], directions))
 
 
-def first_order_integrals(system, gait: AbstractGait, n_samples: int = 2048):
+def first_order_integrals(system, gait: AbstractGait, n_samples: int = 2048, objective=X_DISPLACEMENT):
     r"""First-order x-displacement :math:`\oint A_x\,dt` and Finsler length :math:`\oint F\,dt`.
 
     Composite 4-point Gauss–Legendre on about ``n_samples / 4`` panels, split at the gait's
@@ -180,6 +186,8 @@ def first_order_integrals(system, gait: AbstractGait, n_samples: int = 2048):
     system : AbstractDissipativeLocomotor
     gait : AbstractGait
     n_samples : int
+    objective : AbstractObjective
+        Whose measured component is integrated (default: x).
 
     Returns
     -------
@@ -191,6 +199,6 @@ def first_order_integrals(system, gait: AbstractGait, n_samples: int = 2048):
     half = 0.5 * np.diff(edges)
     t = (0.5 * (edges[1:] + edges[:-1]))[:, None] + half[:, None] * GL_NODES
     alpha, alpha_dot = gait.state(t.ravel())
-    state = system.solve(alpha, alpha_dot)
+    measured, F = objective.rate(system.solve(alpha, alpha_dot))
     w = (half[:, None] * GL_WEIGHTS).ravel()
-    return float(w @ state.body_velocity[:, 0]), float(w @ np.sqrt(state.power))
+    return float(w @ measured), float(w @ F)

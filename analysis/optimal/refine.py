@@ -17,6 +17,7 @@ from scipy import optimize
 
 from analysis.gaits import FourierGait
 from analysis.integrate import solve_gait
+from analysis.objectives import as_objective
 
 from .problem import first_order_integrals
 
@@ -25,17 +26,24 @@ __all__ = ["Refinement", "exact_objective", "refine_gait"]
 _CONSTRAINT_SAMPLES = 64
 
 
-def exact_objective(system, gait, objective: str, rtol: float = 1e-9) -> float:
-    r"""Net x-displacement (exact integration), or that per Finsler length, from one solve.
+def exact_objective(system, gait, objective, rtol: float = 1e-9) -> float:
+    r"""The objective of ``gait`` on the exact dynamics, from one solve.
 
     Uses :func:`~analysis.integrate.solve_gait`: its switch-located Gauss–Legendre nodes give
-    both the displacement and :math:`\ell = \int \sqrt{P}\,dt`.
+    both the net displacement and :math:`\ell = \int \sqrt{P}\,dt`.
+
+    Parameters
+    ----------
+    system : AbstractDissipativeLocomotor
+    gait : AbstractGait
+    objective : AbstractObjective or {"displacement", "efficiency"}
+    rtol : float
     """
+    objective = as_objective(objective)
     sol = solve_gait(system, gait, rtol)
-    x = float(sol.displacement[0])
-    if objective == "displacement":
-        return x
-    return x / float(np.sum(sol.node_weights * np.sqrt(np.maximum(sol.power, 0.0))))
+    x = float(objective.measure(sol.displacement))
+    length = float(np.sum(sol.node_weights * np.sqrt(np.maximum(sol.power, 0.0))))
+    return float(objective.value(x, length))
 
 
 @dataclass(frozen=True)
@@ -84,7 +92,7 @@ def _inside(g: FourierGait, joint_limit, ts):
 def refine_gait(
     system,
     start: FourierGait,
-    objective: str,
+    objective,
     joint_limit: float,
     max_length: float | None = None,
     max_iter: int = 20,
@@ -95,7 +103,7 @@ def refine_gait(
     ----------
     system : AbstractDissipativeLocomotor
     start : FourierGait
-    objective : {"displacement", "efficiency"}
+    objective : AbstractObjective or {"displacement", "efficiency"}
     joint_limit : float
     max_length : float, optional
         Finsler-length budget (displacement).
@@ -106,6 +114,7 @@ def refine_gait(
     -------
     Refinement
     """
+    objective = as_objective(objective)
     m, k, period = start.dim, start.cos.shape[0], start.period
     ts = np.arange(_CONSTRAINT_SAMPLES) * (period / _CONSTRAINT_SAMPLES)
     start = _inside(start, joint_limit, ts)
@@ -132,7 +141,7 @@ def refine_gait(
 
     def size(p):
         ell = first_order_integrals(system, _unpack(p, m, k, period), 512)[1]
-        if objective == "efficiency":
+        if objective.per_length:  # keep the length: a ratio would shrink back to a stroke
             return np.array([ell / length0 - 1.0])
         return np.array([1.0 - ell / max_length]) if max_length is not None else np.ones(1)
 

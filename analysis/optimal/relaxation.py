@@ -48,10 +48,14 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from analysis.objectives import X_DISPLACEMENT, Efficiency, as_objective
+
 from .problem import ShapeGrid, directional_integrands, unit_directions
 
 __all__ = [
+    "CERTIFICATE_TOL",
     "ORIENTATIONS",
+    "Certificate",
     "DinkelbachStep",
     "GridRelaxation",
     "RelaxationData",
@@ -66,6 +70,9 @@ ORIENTATIONS = ("ccw", "cw")
 
 # relative size below which the sampled even part of A_x is rounding (reversible systems)
 _REVERSIBLE_TOL = 1e-10
+
+# the ratio X / ell of relaxed points and strokes (one definition: the efficiency objective's)
+_RATIO = Efficiency()
 
 
 @dataclass(frozen=True)
@@ -98,7 +105,7 @@ class RelaxationData:
         :math:`(a_k + a_{k'}) / (F_k + F_{k'})` with :math:`\tau_{k'} = -\tau_k`.
         """
         opp = _opposite(self.directions.shape[0])
-        return (self.a + self.a[:, opp]) / (self.F + self.F[:, opp])
+        return _RATIO.value(self.a + self.a[:, opp], self.F + self.F[:, opp])
 
     def height(self):
         r"""Curl of the linear part of :math:`A_x` at the corners, ``shape=[n-1, n-1]``.
@@ -122,9 +129,12 @@ def _opposite(n_directions):
 
 
 def sample_relaxation_data(
-    system, grid: ShapeGrid, n_directions: int = 16, arc_samples: int = 4
+    system, grid: ShapeGrid, n_directions: int = 16, arc_samples: int = 4, objective=X_DISPLACEMENT
 ) -> RelaxationData:
     r"""Sample :math:`A_x` and :math:`F` of ``system`` on ``grid`` at ``n_directions`` directions.
+
+    :math:`A_x` is the objective's measured component (:meth:`AbstractObjective.rate
+    <analysis.objectives.AbstractObjective.rate>`; default x).
 
     A boundary element with a tangent between two sampled directions is charged the chord
     interpolation of the samples. To keep the relaxation an upper bound, the samples are
@@ -147,7 +157,7 @@ def sample_relaxation_data(
     tau = fine[::s]
     inner = grid.edges[1:-1]
     corners = np.stack(np.meshgrid(inner, inner, indexing="ij"), axis=-1)
-    a_f, f_f = directional_integrands(system, corners.reshape(-1, 2), fine)
+    a_f, f_f = directional_integrands(system, corners.reshape(-1, 2), fine, objective)
     a, F = a_f[:, ::s], f_f[:, ::s]
     opp = _opposite(n_directions)
     even = 0.5 * (a + a[:, opp])
@@ -188,6 +198,36 @@ def _difference_maps(n):
 
 
 @dataclass(frozen=True)
+class Certificate:
+    r"""Whether a solve of the relaxation is certified, and by what (docs/optimal.md).
+
+    Checked on the normalised problem (samples divided by their largest magnitude, variables
+    by the budget's scale), from the returned primal point and the constraints' duals.
+
+    Attributes
+    ----------
+    certified : bool
+        The solver reported ``optimal``, the primal residual, the dual residual and the
+        duality gap are all below :data:`CERTIFICATE_TOL` (relative to the problem's size).
+    reason : str
+        What failed (the first failure), or ``"certified"``.
+    primal_residual, dual_residual, gap : float
+        Normalised residuals: constraint violation of the primal point, largest positive
+        reduced cost of an unbounded variable, and ``|dual - primal|``.
+    """
+
+    certified: bool
+    reason: str
+    primal_residual: float
+    dual_residual: float
+    gap: float
+
+
+#: Relative tolerance of the certificate checks (normalised units, see :class:`Certificate`).
+CERTIFICATE_TOL = 1e-6
+
+
+@dataclass(frozen=True)
 class RelaxedSolution:
     r"""One solve of the relaxation.
 
@@ -200,10 +240,14 @@ class RelaxedSolution:
     displacement, length : float
         :math:`h\sum\mu a` and :math:`h\sum\mu F` at the solution.
     value : float
-        The optimal objective :math:`h\sum\mu(a - \lambda F)`.
+        The optimal objective :math:`h\sum\mu(a - \lambda F)` the solver returned.
     status : str
     solve_time : float
         Solver time in seconds.
+    bound : float
+        An upper bound on the relaxed optimum: the larger of :attr:`value` and the dual
+        objective of the returned duals (valid when :attr:`certificate` holds).
+    certificate : Certificate or None
     """
 
     u: np.ndarray
@@ -213,10 +257,19 @@ class RelaxedSolution:
     value: float
     status: str
     solve_time: float
+    bound: float = float("nan")
+    certificate: Certificate | None = None
 
 
 class GridRelaxation:
     r"""The relaxed problem of one orientation, built once and re-solved for new parameters.
+
+    The problem is solved *normalised*: the samples are divided by their largest magnitudes
+    :math:`\sigma_a = \max|a|`, :math:`\sigma_F = \max F` and, with a length budget, the
+    variables by :math:`t = \min(1, \ell_{\max} / (8 L \sigma_F))` (the budget over the
+    normalised length of the box boundary), so that the solver's absolute tolerances are
+    relative to the problem whatever the scale of the system or of the budget; the results
+    are rescaled. Each solve is then checked (:class:`Certificate`).
 
     Parameters
     ----------
@@ -235,42 +288,47 @@ class GridRelaxation:
         n, h = data.grid.n, data.grid.spacing
         tau = data.directions if orientation == "ccw" else -data.directions
         gx, gy = _difference_maps(n)
-        self.u = cp.Variable((n - 2) ** 2, bounds=[0.0, 1.0])
+        self.scale_a = float(np.max(np.abs(data.a))) or 1.0
+        self.scale_f = float(np.max(data.F)) or 1.0
+        a, F = data.a / self.scale_a, data.F / self.scale_f
+        self.u = cp.Variable((n - 2) ** 2, nonneg=True)
         self.mu = cp.Variable(data.a.shape, nonneg=True)
         self.lam = cp.Parameter(name="lambda")
+        self.u_top = cp.Parameter(nonneg=True, name="u_top")
         self.min_area = cp.Parameter(nonneg=True, name="min_area")
         self.max_length = cp.Parameter(nonneg=True, name="max_length")
         self.lam.value, self.min_area.value, self.max_length.value = 0.0, 0.0, 1.0
+        self.u_top.value, self._max_length = 1.0, 1.0
         # R_{-90} g = (g_y, -g_x) for counter-clockwise; clockwise flips the directions instead
-        constraints = [
-            self.mu @ tau[:, 0] == gy @ self.u,
-            self.mu @ tau[:, 1] == -(gx @ self.u),
-            h**2 * cp.sum(self.u) >= self.min_area,
-        ]
-        self._disp = h * cp.sum(cp.multiply(data.a, self.mu))
-        self._length = h * cp.sum(cp.multiply(data.F, self.mu))
+        self._eq = [self.mu @ tau[:, 0] == gy @ self.u, self.mu @ tau[:, 1] == -(gx @ self.u)]
+        self._area = h**2 * cp.sum(self.u) >= self.min_area
+        constraints = [*self._eq, self.u <= self.u_top, self._area]
+        self._disp = h * cp.sum(cp.multiply(a, self.mu))
+        self._length = h * cp.sum(cp.multiply(F, self.mu))
+        self._budget = self._length <= self.max_length if length_budget else None
         if length_budget:
-            constraints.append(self._length <= self.max_length)
+            constraints.append(self._budget)
         self.problem = cp.Problem(cp.Maximize(self._disp - self.lam * self._length), constraints)
-        self.n = n
+        self.n, self._tau, self._gx, self._gy, self._a, self._F = n, tau, gx, gy, a, F
 
     def solve(self, lam: float = 0.0, min_area: float = 0.0, max_length: float | None = None):
         """Solve for the given parameters; returns a :class:`RelaxedSolution`."""
-        self.lam.value, self.min_area.value = float(lam), float(min_area)
+        budget = self._budget is not None
         if max_length is not None:
-            self.max_length.value = float(max_length)
+            self._max_length = float(max_length)
+        t = 1.0
+        if budget:
+            reach = 8 * self.data.grid.limit * self.scale_f
+            t = min(1.0, self._max_length / reach)
+            self.max_length.value = self._max_length / (self.scale_f * t)
+        self.lam.value = float(lam) * self.scale_f / self.scale_a
+        self.min_area.value, self.u_top.value = float(min_area) / t, 1.0 / t
         self.problem.solve(solver="CLARABEL")
         status = self.problem.status
+        solve_time = float(self.problem.solver_stats.solve_time or 0.0)
         if status in ("unbounded", "unbounded_inaccurate"):
-            return RelaxedSolution(
-                np.zeros((self.n, self.n)),
-                None,
-                np.inf,
-                np.inf,
-                np.inf,
-                status,
-                self.problem.solver_stats.solve_time,
-            )
+            inf = np.inf
+            return RelaxedSolution(np.zeros((self.n, self.n)), None, inf, inf, inf, status, solve_time, inf)
         if status in ("infeasible", "infeasible_inaccurate"):
             raise ValueError(
                 f"the relaxation is infeasible (min_area={min_area}, max_length={max_length}): "
@@ -278,18 +336,66 @@ class GridRelaxation:
             )
         if self.u.value is None:
             raise RuntimeError(f"the relaxation did not solve (status {status!r})")
+        certificate, dual = self._certify(status)
+        ka = self.scale_a * t
         u = np.zeros((self.n, self.n))
-        u[1:-1, 1:-1] = np.clip(self.u.value, 0.0, 1.0).reshape(self.n - 2, self.n - 2)
-        mu = np.maximum(self.mu.value, 0.0)
+        u[1:-1, 1:-1] = t * np.clip(self.u.value, 0.0, 1.0 / t).reshape(self.n - 2, self.n - 2)
         return RelaxedSolution(
             u,
-            mu,
-            float(self._disp.value),
-            float(self._length.value),
-            float(self.problem.value),
+            t * np.maximum(self.mu.value, 0.0),
+            ka * float(self._disp.value),
+            self.scale_f * t * float(self._length.value),
+            ka * float(self.problem.value),
             status,
-            float(self.problem.solver_stats.solve_time or 0.0),
+            solve_time,
+            ka * max(float(self.problem.value), dual),
+            certificate,
         )
+
+    def _certify(self, status):
+        r"""Check the returned point of the normalised problem; returns (Certificate, dual value).
+
+        The dual objective of the returned duals :math:`y` (equalities), :math:`z_a`,
+        :math:`z_\ell` (area, budget) is :math:`z_\ell B - z_a A + U\sum_i (r_u)_i^+` plus,
+        with a budget, :math:`B \max (r_\mu)^+ / (hF)`: an upper bound by weak duality for
+        any :math:`y, z \ge 0` whenever the reduced costs :math:`r_\mu` of the unbounded
+        :math:`\mu` are :math:`\le 0` (without a budget they must be, to the tolerance).
+        """
+        h = self.data.grid.spacing
+        uu, mu = self.u.value, self.mu.value
+        top, lam = float(self.u_top.value), float(self.lam.value)
+        y1, y2 = (np.asarray(c.dual_value, float) for c in self._eq)
+        za = max(float(self._area.dual_value), 0.0)
+        zl = 0.0 if self._budget is None else max(float(self._budget.dual_value), 0.0)
+        tau, gx, gy, a, F = self._tau, self._gx, self._gy, self._a, self._F
+        r_u = gy.T @ y1 - gx.T @ y2 + za * h**2
+        r_mu = h * (a - lam * F) - y1[:, None] * tau[:, 0] - y2[:, None] * tau[:, 1] - zl * h * F
+        dual = -za * float(self.min_area.value) + top * float(np.sum(np.maximum(r_u, 0.0)))
+        size = 1.0 + h * float(np.sum(np.abs(mu) * (np.abs(a) + abs(lam) * F)))
+        excess = float(np.max(r_mu, initial=0.0))
+        if self._budget is not None:
+            budget = float(self.max_length.value)
+            dual += zl * budget + budget * float(np.max(np.maximum(r_mu, 0.0) / (h * F)))
+            dual_residual = 0.0
+        else:
+            dual_residual = excess / size
+        eq = np.concatenate([mu @ tau[:, 0] - gy @ uu, mu @ tau[:, 1] + gx @ uu])
+        viol = [np.max(np.abs(eq), initial=0.0), -np.min(uu), np.max(uu) - top, -np.min(mu)]
+        viol.append(float(self.min_area.value) - h**2 * np.sum(uu))
+        if self._budget is not None:
+            viol.append(h * np.sum(F * mu) - float(self.max_length.value))
+        primal_residual = max(0.0, *map(float, viol)) / size
+        value = float(self.problem.value)
+        gap = abs(dual - value) / size
+        checks = (
+            (status == "optimal", f"solver status {status!r}"),
+            (primal_residual <= CERTIFICATE_TOL, f"primal residual {primal_residual:.2g}"),
+            (dual_residual <= CERTIFICATE_TOL, f"dual residual {dual_residual:.2g}"),
+            (gap <= CERTIFICATE_TOL, f"duality gap {gap:.2g}"),
+        )
+        failed = [why for ok, why in checks if not ok]
+        reason = failed[0] if failed else "certified"
+        return Certificate(not failed, reason, primal_residual, dual_residual, gap), dual
 
 
 @dataclass(frozen=True)
@@ -308,6 +414,8 @@ class DinkelbachStep:
     solve_time : float
     u : ndarray, shape=[n, n]
         The maximiser's relaxed indicator.
+    certificate : Certificate or None
+        The check of this solve.
     """
 
     orientation: str
@@ -317,6 +425,21 @@ class DinkelbachStep:
     length: float
     solve_time: float
     u: np.ndarray
+    certificate: Certificate | None = None
+
+    @classmethod
+    def of(cls, orientation, lam, sol: RelaxedSolution) -> DinkelbachStep:
+        """The step record of solution ``sol`` at ``lam`` (``phi`` is its certified bound)."""
+        return cls(
+            orientation,
+            lam,
+            sol.bound,
+            sol.displacement,
+            sol.length,
+            sol.solve_time,
+            sol.u,
+            sol.certificate,
+        )
 
 
 def feasible_ratio(data: RelaxationData, u, orientation: str) -> float:
@@ -351,7 +474,7 @@ def feasible_ratio(data: RelaxationData, u, orientation: str) -> float:
     rows = np.arange(target.shape[0])
     disp = np.sum(w0 * data.a[rows, k] + w1 * data.a[rows, k1])
     length = np.sum(w0 * data.F[rows, k] + w1 * data.F[rows, k1])
-    return float(disp / length) if length > 0 else -np.inf
+    return float(_RATIO.value(disp, length))
 
 
 def maximise_ratio(
@@ -375,7 +498,9 @@ def maximise_ratio(
     Returns
     -------
     bound : float
-        The relaxed optimum (an upper bound on the first-order efficiency of every grid gait).
+        The relaxed optimum (an upper bound on the first-order efficiency of every grid gait,
+        when the last step's :attr:`DinkelbachStep.certificate` holds: its
+        :math:`\Phi(\lambda)` is then a certified upper bound).
     solution : RelaxedSolution
         The maximiser with the largest ratio.
     history : list of DinkelbachStep
@@ -384,26 +509,16 @@ def maximise_ratio(
     history, best, best_ratio = [], None, -np.inf
     for _ in range(max_iter):
         sol = relax.solve(lam, min_area)
-        history.append(
-            DinkelbachStep(
-                relax.orientation,
-                lam,
-                sol.value,
-                sol.displacement,
-                sol.length,
-                sol.solve_time,
-                sol.u,
-            )
-        )
+        history.append(DinkelbachStep.of(relax.orientation, lam, sol))
         if not np.isfinite(sol.value):
             raise RuntimeError(
                 f"the relaxation is unbounded at lambda={lam}: a retraced stroke beats it "
                 "(this should not happen from the stroke start)"
             )
-        ratio = sol.displacement / sol.length if sol.length > 0 else -np.inf
+        ratio = _RATIO.value(sol.displacement, sol.length)
         if ratio > best_ratio:
             best, best_ratio = sol, ratio
-        if sol.value <= rtol * abs(lam) * max(sol.length, 1e-300) or sol.length <= 0:
+        if sol.bound <= rtol * abs(lam) * max(sol.length, 1e-300) or sol.length <= 0:
             break
         lam = ratio
     else:
@@ -437,6 +552,14 @@ def solve_orientations(data, objective="efficiency", min_area=0.0, max_length=No
     reported bound is then that upper bound, not its own optimum). Displacement: one solve
     each at :math:`\lambda = 0`.
 
+    Parameters
+    ----------
+    data : RelaxationData
+    objective : AbstractObjective or str
+        A ratio objective (:attr:`~analysis.objectives.AbstractObjective.per_length`) is
+        maximised by Dinkelbach, a linear one by one solve.
+    min_area, max_length : float
+
     Returns
     -------
     bounds : dict
@@ -444,12 +567,14 @@ def solve_orientations(data, objective="efficiency", min_area=0.0, max_length=No
     solutions : dict
         The maximiser (:class:`RelaxedSolution`) per orientation.
     history : list of DinkelbachStep
+        The last step of each orientation carries the certificate of its bound.
     """
+    objective = as_objective(objective)
     bounds, solutions, history = {}, {}, []
     starts = {o: _disc_start(data, o) for o in ORIENTATIONS}
     for orientation in sorted(ORIENTATIONS, key=starts.get, reverse=True):
         relax = GridRelaxation(data, orientation, length_budget=max_length is not None)
-        if objective == "efficiency":
+        if objective.per_length:
             # the better orientation first; the other starts at its bound, which one solve
             # certifies when that orientation cannot beat it
             start = max([starts[orientation], *bounds.values()])
@@ -457,17 +582,7 @@ def solve_orientations(data, objective="efficiency", min_area=0.0, max_length=No
             history.extend(steps)
         else:
             sol = relax.solve(0.0, min_area, max_length)
-            bound = sol.value
-            history.append(
-                DinkelbachStep(
-                    orientation,
-                    0.0,
-                    sol.value,
-                    sol.displacement,
-                    sol.length,
-                    sol.solve_time,
-                    sol.u,
-                )
-            )
+            bound = sol.bound
+            history.append(DinkelbachStep.of(orientation, 0.0, sol))
         bounds[orientation], solutions[orientation] = bound, sol
     return bounds, solutions, history

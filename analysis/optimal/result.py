@@ -7,6 +7,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from analysis.gaits import AbstractGait
+from analysis.objectives import AbstractObjective
+from finsler._compat import renamed_attribute
 
 from .interval import IntervalOptimum
 from .problem import ShapeGrid
@@ -31,10 +33,12 @@ class OptimalGait:
     ----------
     gait : AbstractGait
         The extracted gait (a 1-D sweep, a level-set loop, or a retraced stroke).
-    objective : str
-        ``"displacement"`` or ``"efficiency"``.
+    objective : AbstractObjective
+        What was maximised (equal to its name, ``"displacement"`` or ``"efficiency"``, for the
+        default x-direction).
     value : float
-        Objective of :attr:`gait` evaluated exactly (integration of the exact dynamics).
+        Objective of :attr:`gait` evaluated exactly (integration of the exact dynamics). Not
+        what the bound bounds: compare :attr:`first_order_value` with :attr:`bound`.
     first_order_value : float
         Objective of :attr:`gait` under the first-order model the relaxation optimises.
     bound : float
@@ -44,9 +48,11 @@ class OptimalGait:
         far and is not covered). 1-D: the exact optimum over intervals.
         Against continuous gaits it carries the grid's
         discretisation error (see :mod:`analysis.optimal.relaxation`), so a small negative
-        :attr:`gap` is possible.
-    gap : float
-        ``(bound - first_order_value) / |bound|``.
+        :attr:`gap_first_order` is possible. Only a bound when :attr:`certified`.
+    gap_first_order : float
+        ``(bound - first_order_value) / |bound|``: the first-order value against the bound
+        (both first order). The exact value has no bound; :attr:`exact_vs_first_order` says
+        how far the first-order model is from it. Formerly ``gap`` (deprecated alias).
     orientation : str
         ``"ccw"``/``"cw"`` (2-D loop), ``"stroke"`` (2-D retraced stroke) or ``"sweep"`` (1-D).
     degenerate : bool
@@ -72,14 +78,22 @@ class OptimalGait:
         NaN when not applicable.
     data : RelaxationData or None
         The sampled integrands the relaxation used (2-D).
+    certified : bool
+        Whether :attr:`bound` is certified: 1-D always (an exact interval optimum, no
+        solver); 2-D when every solve that the bound rests on passed its check (solver
+        status, primal and dual residuals, duality gap;
+        :class:`~analysis.optimal.relaxation.Certificate`). When False, :attr:`bound` is the
+        solver's number and not a bound.
+    certificate_reason : str
+        Why it is (not) certified.
     """
 
     gait: AbstractGait
-    objective: str
+    objective: AbstractObjective
     value: float
     first_order_value: float
     bound: float
-    gap: float
+    gap_first_order: float
     orientation: str
     degenerate: bool
     history: tuple
@@ -90,6 +104,15 @@ class OptimalGait:
     interval: IntervalOptimum | None = None
     limit_value: float = float("nan")
     data: RelaxationData | None = None
+    certified: bool = True
+    certificate_reason: str = "exact"
+
+    gap = renamed_attribute("gap", "gap_first_order")
+
+    @property
+    def exact_vs_first_order(self) -> float:
+        """``(value - first_order_value) / |first_order_value|``: the exact value against the model."""
+        return -relative_gap(self.first_order_value, self.value)
 
     @property
     def refined_gait(self):

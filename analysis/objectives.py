@@ -1,0 +1,225 @@
+r"""What a gait optimiser maximises: objectives as objects (docs/optimal.md).
+
+Every objective measures one linear component :math:`w\cdot g` of a gait's net displacement
+:math:`g = (x, y, \theta)` (body frame at the start; :attr:`AbstractObjective.direction` is
+``w``, default :math:`w = (1, 0, 0)`: net x-displacement) and combines it with the gait's
+Finsler length :math:`\ell = \oint F\,dt` (:meth:`AbstractObjective.value`). To first order
+both are line integrals of positively 1-homogeneous integrands,
+
+.. math:: X_w = \oint w\cdot\xi(\alpha, \dot\alpha)\,dt, \qquad \ell = \oint F(\alpha, \dot\alpha)\,dt,
+
+which is what the interval (1-D), relaxation (2-D) and local optimisers integrate
+(:meth:`AbstractObjective.rate`). An objective is either *linear* in :math:`X_w`
+(maximised by one solve) or a *ratio* :math:`X_w / \ell` (maximised by Dinkelbach's method);
+:attr:`AbstractObjective.per_length` says which.
+
+The strings ``"displacement"`` and ``"efficiency"`` name the default-direction instances;
+:func:`as_objective` converts them (once, at each public entry point). Adding an objective
+is one final subclass here: its :attr:`~AbstractObjective.keyword`, :attr:`label`,
+:attr:`per_length` and :meth:`value`.
+"""
+
+from __future__ import annotations
+
+import abc
+from dataclasses import dataclass
+from typing import ClassVar, final
+
+import numpy as np
+
+from finsler.validation import as_float_array, check_choice
+
+__all__ = [
+    "OBJECTIVES",
+    "X_DISPLACEMENT",
+    "AbstractObjective",
+    "Displacement",
+    "Efficiency",
+    "as_objective",
+]
+
+_X = (1.0, 0.0, 0.0)
+_COMPONENTS = ("x", "y", "theta")
+
+
+@dataclass(frozen=True, eq=False)
+class AbstractObjective(abc.ABC):
+    r"""A gait objective built from :math:`X_w = w\cdot g` and the Finsler length :math:`\ell`.
+
+    Parameters
+    ----------
+    direction : array_like, shape=[3]
+        Weights ``w`` on the body-frame components ``(x, y, theta)`` of the net displacement
+        (and, to first order, of the body velocity); finite and not all zero. Default
+        ``(1, 0, 0)``: the net x-displacement.
+
+    Notes
+    -----
+    Two objectives are equal when they are of the same class with the same direction; an
+    objective with the default direction also equals its :attr:`keyword` string, so code that
+    compared ``result.objective == "efficiency"`` keeps working.
+    """
+
+    direction: tuple = _X
+
+    #: The name the string form uses (``"displacement"``, ``"efficiency"``).
+    keyword: ClassVar[str]
+    #: What the objective measures, for printing (e.g. ``"net x-displacement"``).
+    label: ClassVar[str]
+
+    def __post_init__(self):
+        w = as_float_array(self.direction, "direction", trailing=3)
+        if w.ndim != 1 or not np.any(w):
+            raise ValueError(
+                f"direction must be 3 weights on (x, y, theta), not all zero, got {w.tolist()}"
+            )
+        object.__setattr__(self, "direction", tuple(float(v) for v in w))
+
+    @property
+    @abc.abstractmethod
+    def per_length(self) -> bool:
+        r"""True for a ratio :math:`X_w/\ell` (Dinkelbach), False for a linear objective.
+
+        Contract: a linear objective's :meth:`value` does not depend on ``length``; a ratio
+        objective's is ``measured / length``. The optimisers branch on this only.
+        """
+
+    @abc.abstractmethod
+    def value(self, measured, length):
+        r"""The objective of a gait from its measured component and its Finsler length.
+
+        Contract: vectorised; ``measured`` and ``length`` broadcast, ``length >= 0``.
+
+        Parameters
+        ----------
+        measured : float or ndarray, shape=[...]
+            :math:`X_w` (:meth:`measure` of the net displacement, or its first-order value).
+        length : float or ndarray, shape=[...]
+            Finsler length :math:`\ell`.
+
+        Returns
+        -------
+        float or ndarray, shape=[...]
+        """
+
+    @property
+    def component(self) -> str:
+        """``"x"``, ``"y"`` or ``"theta"`` for a single-component direction, else ``"w"``."""
+        nonzero = [i for i, v in enumerate(self.direction) if v != 0.0]
+        if len(nonzero) == 1 and self.direction[nonzero[0]] == 1.0:
+            return _COMPONENTS[nonzero[0]]
+        return "w"
+
+    @property
+    def name(self) -> str:
+        """The keyword for the default direction, else ``keyword[w=(...)]``."""
+        if self.direction == _X:
+            return self.keyword
+        return f"{self.keyword}[w={list(self.direction)}]"
+
+    def measure(self, twist):
+        r""":math:`w\cdot g`: the measured component of a net displacement or body velocity.
+
+        Parameters
+        ----------
+        twist : array_like, shape=[..., 3]
+
+        Returns
+        -------
+        ndarray, shape=[...]
+            Exactly ``twist[..., 0]`` for the default direction (a scalar for one twist).
+        """
+        t = np.asarray(twist, dtype=float)
+        if self.direction == _X:
+            return t[..., 0][()]  # no arithmetic: keeps the x-objectives bit-identical
+        return (t @ np.asarray(self.direction))[()]
+
+    def rate(self, state):
+        r"""First-order integrands :math:`(w\cdot\xi,\ F = \sqrt P)` of a solved state.
+
+        Parameters
+        ----------
+        state : the result of ``system.solve(alpha, alpha_dot)``
+            With ``body_velocity`` ``shape=[..., 3]`` and ``power`` ``shape=[...]``.
+
+        Returns
+        -------
+        measured, F : ndarray, shape=[...]
+        """
+        return self.measure(state.body_velocity), np.sqrt(state.power)
+
+    def __str__(self):
+        return self.name
+
+    def __eq__(self, other):
+        if isinstance(other, str):
+            return self.direction == _X and other == self.keyword
+        return type(other) is type(self) and other.direction == self.direction
+
+    def __hash__(self):
+        return hash((type(self).__name__, self.direction))
+
+
+@final
+@dataclass(frozen=True, eq=False)
+class Displacement(AbstractObjective):
+    r"""Net displacement along ``direction`` per cycle, :math:`X_w` (linear)."""
+
+    keyword: ClassVar[str] = "displacement"
+    label: ClassVar[str] = "net displacement"
+
+    @property
+    def per_length(self) -> bool:
+        """False: linear in the displacement."""
+        return False
+
+    def value(self, measured, length):
+        """``measured`` (the length is not used)."""
+        return measured
+
+
+@final
+@dataclass(frozen=True, eq=False)
+class Efficiency(AbstractObjective):
+    r"""Displacement per Finsler length, :math:`X_w/\ell` (sysplotter's efficiency); 0 when :math:`\ell = 0`."""
+
+    keyword: ClassVar[str] = "efficiency"
+    label: ClassVar[str] = "displacement per Finsler length"
+
+    @property
+    def per_length(self) -> bool:
+        """True: a ratio, maximised by Dinkelbach's method."""
+        return True
+
+    def value(self, measured, length):
+        """``measured / length``, and 0 where ``length == 0`` (a gait that does not move)."""
+        if np.ndim(measured) == 0 and np.ndim(length) == 0:
+            return measured / length if length > 0 else 0.0
+        m, ell = np.broadcast_arrays(np.asarray(measured, float), np.asarray(length, float))
+        return np.divide(m, ell, out=np.zeros(m.shape), where=ell > 0)
+
+
+#: Net x-displacement: what the first-order integrands measure unless told otherwise.
+X_DISPLACEMENT = Displacement()
+
+
+def _classes():
+    return {cls.keyword: cls for cls in AbstractObjective.__subclasses__()}
+
+
+#: The objective names accepted wherever an objective is (``"displacement"``, ``"efficiency"``).
+OBJECTIVES = tuple(_classes())
+
+
+def as_objective(objective, name: str = "objective") -> AbstractObjective:
+    """An :class:`AbstractObjective` from itself or from its keyword string.
+
+    Raises
+    ------
+    ValueError
+        ``objective`` is neither an objective nor one of :data:`OBJECTIVES`
+        (``objective must be one of [...], got ...``).
+    """
+    if isinstance(objective, AbstractObjective):
+        return objective
+    return _classes()[check_choice(objective, name, OBJECTIVES)]()
