@@ -24,6 +24,7 @@ from finsler import check_locomotor
 
 from .gaits import check_gait
 from .integrate import solve_gait
+from .objectives import Efficiency
 
 __all__ = ["GaitCost", "gait_cost"]
 
@@ -74,7 +75,7 @@ def _cost(system, gait, rtol, reversed_cost=None):
     distance = float(np.hypot(g[0], g[1]))
     moved = distance > 10.0 * sol.error_estimate + 1e-14 * sol.scale
     cot = energy / distance if moved else np.inf
-    eff = float(g[0]) / length if length > 0 else 0.0
+    eff = Efficiency().value(float(g[0]), length)
     return GaitCost(g, energy, length, gait.period, cot, eff, reversed_cost)
 
 

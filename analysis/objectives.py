@@ -9,14 +9,16 @@ both are line integrals of positively 1-homogeneous integrands,
 .. math:: X_w = \oint w\cdot\xi(\alpha, \dot\alpha)\,dt, \qquad \ell = \oint F(\alpha, \dot\alpha)\,dt,
 
 which is what the interval (1-D), relaxation (2-D) and local optimisers integrate
-(:meth:`AbstractObjective.rate`). An objective is either *linear* in :math:`X_w`
-(maximised by one solve) or a *ratio* :math:`X_w / \ell` (maximised by Dinkelbach's method);
-:attr:`AbstractObjective.per_length` says which.
+(:meth:`AbstractObjective.rate`). An objective is either *linear*, :math:`X_w` itself
+(maximised by one solve), or the *ratio* :math:`X_w / \ell` (maximised by Dinkelbach's
+method); :attr:`AbstractObjective.per_length` says which, and :meth:`AbstractObjective.value`
+computes it (the one place the efficiency ratio is computed).
 
 The strings ``"displacement"`` and ``"efficiency"`` name the default-direction instances;
 :func:`as_objective` converts them (once, at each public entry point). Adding an objective
-is one final subclass here: its :attr:`~AbstractObjective.keyword`, :attr:`label`,
-:attr:`per_length` and :meth:`value`.
+is one final subclass here: its :attr:`~AbstractObjective.keyword`,
+:attr:`~AbstractObjective.template`, :attr:`~AbstractObjective.per_length` and, if it
+measures another component by default, its ``direction`` (docs/optimal.md).
 """
 
 from __future__ import annotations
@@ -56,16 +58,16 @@ class AbstractObjective(abc.ABC):
     Notes
     -----
     Two objectives are equal when they are of the same class with the same direction; an
-    objective with the default direction also equals its :attr:`keyword` string, so code that
-    compared ``result.objective == "efficiency"`` keeps working.
+    objective with its class's default direction also equals its :attr:`keyword` string, so
+    code that compared ``result.objective == "efficiency"`` keeps working.
     """
 
     direction: tuple = _X
 
     #: The name the string form uses (``"displacement"``, ``"efficiency"``).
     keyword: ClassVar[str]
-    #: What the objective measures, for printing (e.g. ``"net x-displacement"``).
-    label: ClassVar[str]
+    #: What the objective measures, ``{c}`` standing for :attr:`component` (see :attr:`label`).
+    template: ClassVar[str]
 
     def __post_init__(self):
         w = as_float_array(self.direction, "direction", trailing=3)
@@ -78,17 +80,18 @@ class AbstractObjective(abc.ABC):
     @property
     @abc.abstractmethod
     def per_length(self) -> bool:
-        r"""True for a ratio :math:`X_w/\ell` (Dinkelbach), False for a linear objective.
+        r"""True for the ratio :math:`X_w/\ell` (Dinkelbach), False for :math:`X_w` itself.
 
-        Contract: a linear objective's :meth:`value` does not depend on ``length``; a ratio
-        objective's is ``measured / length``. The optimisers branch on this only.
+        Contract: a constant of the class. The optimisers branch on this only (one solve, or
+        Dinkelbach's iteration), and :meth:`value` computes the objective from it.
         """
 
-    @abc.abstractmethod
     def value(self, measured, length):
-        r"""The objective of a gait from its measured component and its Finsler length.
+        r"""The objective from the measured component and the Finsler length.
 
-        Contract: vectorised; ``measured`` and ``length`` broadcast, ``length >= 0``.
+        :math:`X_w` for a linear objective; :math:`X_w/\ell` for a ratio, 0 where
+        :math:`\ell = 0` (a gait that does not move). Vectorised: ``measured`` and ``length``
+        broadcast, ``length >= 0``.
 
         Parameters
         ----------
@@ -101,6 +104,12 @@ class AbstractObjective(abc.ABC):
         -------
         float or ndarray, shape=[...]
         """
+        if not self.per_length:
+            return measured
+        if np.ndim(measured) == 0 and np.ndim(length) == 0:
+            return measured / length if length > 0 else 0.0
+        m, ell = np.broadcast_arrays(np.asarray(measured, float), np.asarray(length, float))
+        return np.divide(m, ell, out=np.zeros(m.shape), where=ell > 0)
 
     @property
     def component(self) -> str:
@@ -111,9 +120,19 @@ class AbstractObjective(abc.ABC):
         return "w"
 
     @property
+    def label(self) -> str:
+        """What the objective measures, for printing (e.g. ``"net x-displacement"``)."""
+        return self.template.format(c=self.component)
+
+    @property
+    def is_default(self) -> bool:
+        """Whether :attr:`direction` is the class's default (what the keyword string names)."""
+        return self.direction == tuple(type(self).__dataclass_fields__["direction"].default)
+
+    @property
     def name(self) -> str:
         """The keyword for the default direction, else ``keyword[w=(...)]``."""
-        if self.direction == _X:
+        if self.is_default:
             return self.keyword
         return f"{self.keyword}[w={list(self.direction)}]"
 
@@ -153,7 +172,7 @@ class AbstractObjective(abc.ABC):
 
     def __eq__(self, other):
         if isinstance(other, str):
-            return self.direction == _X and other == self.keyword
+            return self.is_default and other == self.keyword
         return type(other) is type(self) and other.direction == self.direction
 
     def __hash__(self):
@@ -166,16 +185,12 @@ class Displacement(AbstractObjective):
     r"""Net displacement along ``direction`` per cycle, :math:`X_w` (linear)."""
 
     keyword: ClassVar[str] = "displacement"
-    label: ClassVar[str] = "net displacement"
+    template: ClassVar[str] = "net {c}-displacement per cycle"
 
     @property
     def per_length(self) -> bool:
-        """False: linear in the displacement."""
+        """False: the displacement itself."""
         return False
-
-    def value(self, measured, length):
-        """``measured`` (the length is not used)."""
-        return measured
 
 
 @final
@@ -184,19 +199,12 @@ class Efficiency(AbstractObjective):
     r"""Displacement per Finsler length, :math:`X_w/\ell` (sysplotter's efficiency); 0 when :math:`\ell = 0`."""
 
     keyword: ClassVar[str] = "efficiency"
-    label: ClassVar[str] = "displacement per Finsler length"
+    template: ClassVar[str] = "net {c}-displacement per Finsler length"
 
     @property
     def per_length(self) -> bool:
         """True: a ratio, maximised by Dinkelbach's method."""
         return True
-
-    def value(self, measured, length):
-        """``measured / length``, and 0 where ``length == 0`` (a gait that does not move)."""
-        if np.ndim(measured) == 0 and np.ndim(length) == 0:
-            return measured / length if length > 0 else 0.0
-        m, ell = np.broadcast_arrays(np.asarray(measured, float), np.asarray(length, float))
-        return np.divide(m, ell, out=np.zeros(m.shape), where=ell > 0)
 
 
 #: Net x-displacement: what the first-order integrands measure unless told otherwise.

@@ -258,10 +258,15 @@ def _cmd_optimize(args):
         options["min_amplitude"] = args.min_amplitude
     with _busy(f"optimising ({args.objective})"):
         result = optimize_gait(system, args.objective, refine=not args.no_refine, **options)
-    print(f"objective:          {result.objective}")
-    print(f"value (exact):      {result.value:+.6g}")
+    print(f"objective:          {result.objective} ({result.objective.label})")
+    print(f"value (exact):      {result.value:+.6g}   (exact dynamics; not what the bound bounds)")
     print(f"first-order value:  {result.first_order_value:+.6g}")
-    print(f"upper bound:        {result.bound:+.6g}   gap: {result.gap:.3g}")
+    if result.certified:
+        print(f"upper bound:        {result.bound:+.6g}   (on the first-order value)")
+    else:
+        print(f"NOT CERTIFIED:      {result.certificate_reason}; solver value {result.bound:+.6g}")
+    print(f"gap_first_order:    {result.gap_first_order:.3g}   (bound vs first-order value)")
+    print(f"joint limit:        {result.grid.limit:.6g} rad")
     print(f"gait:               {result.gait!r}")
     if args.plot:
         from analysis.output.optimal_figures import plot_optimal_gait
@@ -496,7 +501,9 @@ def build_parser() -> argparse.ArgumentParser:
         "local refinement on the exact dynamics; prints the value, the bound and the gap.",
     )
     _add_system(p)
-    p.add_argument("--objective", choices=("displacement", "efficiency"), default="efficiency")
+    from analysis.objectives import OBJECTIVES  # the names the objectives answer to
+
+    p.add_argument("--objective", choices=OBJECTIVES, default="efficiency")
     p.add_argument("--joint-limit", type=float, help="|alpha_k| <= LIMIT (default pi)")
     p.add_argument("--grid", type=int, help="cells per axis")
     p.add_argument(

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure  # no pyplot: no backend switch, no global figure state
 
+from analysis.joint_limits import default_joint_limit
 from analysis.optimal.optimize import optimize_gait
 from analysis.optimal.problem import interval_integrands
 from analysis.output.optimal_figures import plot_optimal_gait
@@ -35,7 +36,7 @@ def one_dimensional_table(system, name):
     """Markdown rows of the 1-D optima of ``system`` over :data:`_CASES_1D`."""
     rows = []
     for objective, limit, amp in _CASES_1D:
-        lim = np.pi if limit is None else limit
+        lim = default_joint_limit(system) if limit is None else limit
         if 2 * amp > 2 * lim:
             continue
         r = optimize_gait(system, objective, joint_limit=limit, min_amplitude=amp)
@@ -73,7 +74,7 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     header = [
         "| system | objective | joint limit | min amplitude | interval | X (1st order) | "
-        "Finsler length | bound (= 1st-order optimum) | exact value | degenerate |",
+        "Finsler length | bound (= 1st-order optimum) | exact value (no bound) | degenerate |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
     rows = one_dimensional_table(scaled_two_link(), "scaled_two_link")
@@ -97,11 +98,13 @@ def main(argv=None):
         dt = time.perf_counter() - t0
         plot_optimal_gait(r, out / f"{case}.png", title=case)
         record_optimisation(r, system, out / f"{case}.rrd", out / f"{case}_motion.rrd")
+        bound = "bound" if r.certified else f"UNCERTIFIED ({r.certificate_reason}) bound"
         print(
-            f"{case}: bound {r.bound:.5f} (ccw {r.orientation_bounds['ccw']:.5f}, cw "
+            f"{case}: {bound} {r.bound:.5f} (ccw {r.orientation_bounds['ccw']:.5f}, cw "
             f"{r.orientation_bounds['cw']:.5f}), extracted {r.orientation}: first order "
-            f"{r.first_order_value:.5f}, exact {r.value:.5f}, gap {100 * r.gap:.2f}%, refined "
-            f"exact {r.refined_value:.5f} (gain {r.refinement_gain:+.5f}), steps "
+            f"{r.first_order_value:.5f} (gap_first_order {100 * r.gap_first_order:.2f}%), "
+            f"exact {r.value:.5f} ({100 * r.exact_vs_first_order:+.2f}% vs first order), "
+            f"refined exact {r.refined_value:.5f} (gain {r.refinement_gain:+.5f}), steps "
             f"{len(r.history)}, {dt:.1f} s"
         )
 

@@ -12,7 +12,9 @@ from .optimize import DEFAULT_GRID, first_order_objective, optimize_gait
 from .problem import OBJECTIVES, ShapeGrid, first_order_integrals, interval_integrands
 from .refine import Refinement, exact_objective, refine_gait
 from .relaxation import (
+    CERTIFICATE_TOL,
     ORIENTATIONS,
+    Certificate,
     DinkelbachStep,
     GridRelaxation,
     RelaxationData,
@@ -25,9 +27,11 @@ from .relaxation import (
 from .result import OptimalGait, relative_gap
 
 __all__ = [
+    "CERTIFICATE_TOL",
     "DEFAULT_GRID",
     "OBJECTIVES",
     "ORIENTATIONS",
+    "Certificate",
     "DinkelbachStep",
     "GridRelaxation",
     "IntervalOptimum",

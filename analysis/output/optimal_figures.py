@@ -57,7 +57,11 @@ def plot_optimal_gait(result: OptimalGait, path, title: str = ""):
         result.u.T / top, origin="lower", extent=ext, cmap="viridis", vmin=0, vmax=1
     )
     fig.colorbar(im, ax=axes[1], shrink=0.8, label=f"u / max u  (max u = {top:.3g})")
-    axes[1].set_title(f"relaxed u; bound {result.bound:.4g}, gap {100 * result.gap:.2f}%")
+    bound = "bound" if result.certified else "NOT CERTIFIED bound"
+    axes[1].set_title(
+        f"relaxed u; {bound} {result.bound:.4g}, gap (1st order) "
+        f"{100 * result.gap_first_order:.2f}%"
+    )
     axes[2].imshow(
         result.u.T / top, origin="lower", extent=ext, cmap="Greys", vmin=0, vmax=2, alpha=0.6
     )
@@ -84,7 +88,7 @@ def plot_optimal_gait(result: OptimalGait, path, title: str = ""):
     axes[2].set_title("extracted and refined loop")
     for orient, marker in (("ccw", "o-"), ("cw", "s--")):
         steps = [h for h in result.history if h.orientation == orient]
-        if steps and result.objective == "efficiency":
+        if steps and result.objective.per_length:
             axes[3].plot([h.lam for h in steps], marker, label=f"lambda_k ({orient})")
         elif steps:
             axes[3].plot([h.phi for h in steps], marker, label=f"relaxed optimum ({orient})")

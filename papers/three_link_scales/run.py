@@ -494,7 +494,7 @@ def write_results(path, cfg, fan, heights, asym, optimal, check, taylor, seconds
     for (label, objective), (res, sec) in optimal["runs"].items():
         L.append(
             f"| {label} | {objective} | {res.orientation} | {res.degenerate} | "
-            f"{res.first_order_value:.5f} | {res.bound:.5f} | {_pct(res.gap)} | {res.value:.5f} | "
+            f"{res.first_order_value:.5f} | {res.bound:.5f} | {_pct(res.gap_first_order)} | {res.value:.5f} | "
             f"{_final(res):.5f} | {sec:.1f} |"
         )
     runs = optimal["runs"]
@@ -532,7 +532,7 @@ def write_results(path, cfg, fan, heights, asym, optimal, check, taylor, seconds
     ]
     for objective, res in check["relaxation"].items():
         L.append(
-            f"| {objective} | {res.first_order_value:.5f} | {res.bound:.5f} | {_pct(res.gap)} | "
+            f"| {objective} | {res.first_order_value:.5f} | {res.bound:.5f} | {_pct(res.gap_first_order)} | "
             f"{res.value:.5f} | {_final(res):.5f} |"
         )
     L += [
