@@ -44,7 +44,10 @@ def test_names_convert_once_and_compare_equal():
 @pytest.mark.parametrize(
     ("call", "match"),
     [
-        (lambda: as_objective("speed"), r"objective must be one of \['displacement', 'efficiency'\]"),
+        (
+            lambda: as_objective("speed"),
+            r"objective must be one of \['displacement', 'efficiency'\]",
+        ),
         (lambda: as_objective(3), r"objective must be one of"),
         (lambda: optimize_gait(scaled_two_link(), "speed"), "objective must be one of"),
         (lambda: gait_objective(purcell(), SineGait([1, 1]), "speed"), "objective must be one of"),

@@ -153,8 +153,10 @@ def best_stroke(
     centre0, d0 = data.corners.reshape(-1, 2)[c], data.directions[k]
     lim = grid.limit - grid.spacing
     res = optimize.minimize(
-        lambda p: -_stroke_efficiency(
-            system, np.concatenate([np.clip(p[:2], -lim, lim), p[2:]]), objective
+        lambda p: (
+            -_stroke_efficiency(
+                system, np.concatenate([np.clip(p[:2], -lim, lim), p[2:]]), objective
+            )
         ),
         np.concatenate([centre0, [np.arctan2(d0[1], d0[0])]]),
         method="Nelder-Mead",

@@ -58,7 +58,11 @@ def check_limit(joint_limit) -> float:
         return FULL_RANGE
     limit = as_positive_scalar(joint_limit, "joint_limit")
     if limit > FULL_RANGE:
-        hint = " (degrees? joint angles are in radians: use numpy.radians)" if limit > 2 * np.pi else ""
+        hint = (
+            " (degrees? joint angles are in radians: use numpy.radians)"
+            if limit > 2 * np.pi
+            else ""
+        )
         raise ValueError(
             f"joint_limit must be in (0, π] (a joint angle beyond π folds the links through each "
             f"other), got {joint_limit!r}{hint}"
@@ -174,7 +178,9 @@ def directional_integrands(system, alpha, directions, objective=X_DISPLACEMENT):
     return objective.rate(system.solve(np.asarray(alpha)[..., None, :], directions))
 
 
-def first_order_integrals(system, gait: AbstractGait, n_samples: int = 2048, objective=X_DISPLACEMENT):
+def first_order_integrals(
+    system, gait: AbstractGait, n_samples: int = 2048, objective=X_DISPLACEMENT
+):
     r"""First-order x-displacement :math:`\oint A_x\,dt` and Finsler length :math:`\oint F\,dt`.
 
     Composite 4-point Gauss–Legendre on about ``n_samples / 4`` panels, split at the gait's

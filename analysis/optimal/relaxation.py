@@ -328,7 +328,9 @@ class GridRelaxation:
         solve_time = float(self.problem.solver_stats.solve_time or 0.0)
         if status in ("unbounded", "unbounded_inaccurate"):
             inf = np.inf
-            return RelaxedSolution(np.zeros((self.n, self.n)), None, inf, inf, inf, status, solve_time, inf)
+            return RelaxedSolution(
+                np.zeros((self.n, self.n)), None, inf, inf, inf, status, solve_time, inf
+            )
         if status in ("infeasible", "infeasible_inaccurate"):
             raise ValueError(
                 f"the relaxation is infeasible (min_area={min_area}, max_length={max_length}): "
