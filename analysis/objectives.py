@@ -68,23 +68,23 @@ class AbstractObjective(abc.ABC):
     keyword: ClassVar[str]
     #: What the objective measures, ``{c}`` standing for :attr:`component` (see :attr:`label`).
     template: ClassVar[str]
+    #: True for the ratio :math:`X_w/\ell` (Dinkelbach), False for :math:`X_w` itself (one
+    #: solve). Contract: the optimisers branch on this only, and :meth:`value` computes the
+    #: objective from it.
+    per_length: ClassVar[bool]
 
     def __post_init__(self):
+        if not hasattr(type(self), "per_length"):  # the class attributes make it concrete
+            raise TypeError(
+                f"{type(self).__name__} is abstract: use Displacement, Efficiency or another "
+                "final subclass that sets keyword, template and per_length"
+            )
         w = as_float_array(self.direction, "direction", trailing=3)
         if w.ndim != 1 or not np.any(w):
             raise ValueError(
                 f"direction must be 3 weights on (x, y, theta), not all zero, got {w.tolist()}"
             )
         object.__setattr__(self, "direction", tuple(float(v) for v in w))
-
-    @property
-    @abc.abstractmethod
-    def per_length(self) -> bool:
-        r"""True for the ratio :math:`X_w/\ell` (Dinkelbach), False for :math:`X_w` itself.
-
-        Contract: a constant of the class. The optimisers branch on this only (one solve, or
-        Dinkelbach's iteration), and :meth:`value` computes the objective from it.
-        """
 
     def value(self, measured, length):
         r"""The objective from the measured component and the Finsler length.
@@ -186,11 +186,7 @@ class Displacement(AbstractObjective):
 
     keyword: ClassVar[str] = "displacement"
     template: ClassVar[str] = "net {c}-displacement per cycle"
-
-    @property
-    def per_length(self) -> bool:
-        """False: the displacement itself."""
-        return False
+    per_length: ClassVar[bool] = False
 
 
 @final
@@ -200,11 +196,7 @@ class Efficiency(AbstractObjective):
 
     keyword: ClassVar[str] = "efficiency"
     template: ClassVar[str] = "net {c}-displacement per Finsler length"
-
-    @property
-    def per_length(self) -> bool:
-        """True: a ratio, maximised by Dinkelbach's method."""
-        return True
+    per_length: ClassVar[bool] = True
 
 
 #: Net x-displacement: what the first-order integrands measure unless told otherwise.

@@ -61,6 +61,11 @@ def test_bad_objectives(call, match):
         call()
 
 
+def test_the_abstract_objective_cannot_be_made():
+    with pytest.raises(TypeError, match="AbstractObjective is abstract"):
+        AbstractObjective()
+
+
 @settings(max_examples=50, deadline=None)
 @given(
     st.lists(st.floats(-1e6, 1e6), min_size=1, max_size=5),
@@ -112,11 +117,7 @@ class _TurningRate(AbstractObjective):
     direction: tuple = (0.0, 0.0, 1.0)
     keyword: ClassVar[str] = "turning"
     template: ClassVar[str] = "net {c}-rotation per Finsler length"
-
-    @property
-    def per_length(self) -> bool:
-        """A ratio."""
-        return True
+    per_length: ClassVar[bool] = True
 
 
 def test_a_new_objective_is_one_class():

@@ -60,6 +60,30 @@ def test_constant_curvature_displacement_fills_the_box():
     s = 2.0 - 2 * data.grid.spacing
     assert np.allclose(sol.u[1:-1, 1:-1], 1.0, atol=1e-6)
     assert sol.value == pytest.approx(s**2, rel=1e-6)  # discrete Stokes is exact for linear w
+    # the certificate holds, and its dual objective is the same closed-form optimum
+    assert sol.certificate.certified and sol.bound == pytest.approx(s**2, rel=1e-6)
+
+
+@pytest.mark.parametrize("scale", [1e-9, 1e6])
+def test_constant_curvature_with_a_budget_is_certified_at_every_scale(scale):
+    """Curl c = 1 and F = cos(pi/J)|tau| under a length budget B. Feasible point: the square of
+    side S = B / (4 cos(pi/J)) (on the grid, relaxed perimeter 4 S cos(pi/J) = B) encloses S^2,
+    so the optimum is at least S^2. Homogeneity: multiplying a and F by `scale` and the budget
+    alike multiplies the optimum by `scale` (1e-9 lost it before the problem was solved
+    normalised), so the scaled bound over scale equals the unit one."""
+
+    def solve(k):
+        d = _curl_data(16)
+        d = type(d)(d.grid, d.directions, d.corners, k * d.a, k * d.F, d.reversible)
+        return GridRelaxation(d, "ccw", length_budget=True).solve(0.0, max_length=k * budget)
+
+    h = _curl_data(16).grid.spacing
+    side = 8 * h
+    budget = 4 * side * np.cos(np.pi / 16)
+    unit, scaled = solve(1.0), solve(scale)
+    assert unit.certificate.certified and scaled.certificate.certified
+    assert unit.bound >= side**2 * (1 - 1e-6)
+    assert scaled.bound / scale == pytest.approx(unit.bound, rel=1e-6)
 
 
 def _envelope_value(data, u, orientation, lam):

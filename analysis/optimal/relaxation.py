@@ -38,7 +38,10 @@ system has no such margin (the linear part is exact): Purcell gaps of −0.07% (
 −0.2% (32²).
 
 Each problem is built once per orientation with :class:`cvxpy.Parameter` ``lambda``, the
-minimum area and the length budget, and re-solved (Dinkelbach) with Clarabel.
+minimum area, the length budget and the (scaled) bound on ``u``, and re-solved (Dinkelbach)
+with Clarabel. It is solved normalised (:class:`GridRelaxation`), and every solve is checked
+(:class:`Certificate`: solver status, primal and dual residuals, duality gap of the returned
+duals); docs/optimal.md says what is certified and when.
 """
 
 from __future__ import annotations
@@ -327,9 +330,10 @@ class GridRelaxation:
         status = self.problem.status
         solve_time = float(self.problem.solver_stats.solve_time or 0.0)
         if status in ("unbounded", "unbounded_inaccurate"):
-            inf = np.inf
+            inf, nan = np.inf, float("nan")
+            unbounded = Certificate(False, f"solver status {status!r}", nan, nan, nan)
             return RelaxedSolution(
-                np.zeros((self.n, self.n)), None, inf, inf, inf, status, solve_time, inf
+                np.zeros((self.n, self.n)), None, inf, inf, inf, status, solve_time, inf, unbounded
             )
         if status in ("infeasible", "infeasible_inaccurate"):
             raise ValueError(
@@ -410,7 +414,9 @@ class DinkelbachStep:
     lam : float
         :math:`\lambda_k`.
     phi : float
-        Optimal value :math:`\Phi(\lambda_k) = \max (X_1 - \lambda_k \ell)` of the relaxation.
+        Optimal value :math:`\Phi(\lambda_k) = \max (X_1 - \lambda_k \ell)` of the relaxation
+        (:attr:`RelaxedSolution.bound`: the larger of the primal value and the dual
+        objective, an upper bound when :attr:`certificate` holds).
     displacement, length : float
         :math:`X_1` and :math:`\ell` of the maximiser.
     solve_time : float
