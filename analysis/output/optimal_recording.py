@@ -23,6 +23,7 @@ import numpy as np
 import rerun as rr
 
 from analysis.integrate import trajectory
+from analysis.objectives import Efficiency
 from analysis.optimal.extract import level_set_loops
 from analysis.optimal.result import OptimalGait
 from analysis.output.recording import record_runs
@@ -84,7 +85,8 @@ def record_optimisation(result: OptimalGait, system, path, motion_path=None):
         rec.log("optimisation/lambda", rr.Scalars(step.lam))
         rec.log("optimisation/phi", rr.Scalars(step.phi))
         if step.length > 0:
-            rec.log("optimisation/ratio", rr.Scalars(step.displacement / step.length))
+            ratio = Efficiency().value(step.displacement, step.length)
+            rec.log("optimisation/ratio", rr.Scalars(ratio))
         rec.log("optimisation/bound", rr.Scalars(result.bound))
         rec.log("optimisation/extracted", rr.Scalars(result.first_order_value))
         top = max(float(step.u.max()), 1e-300)
