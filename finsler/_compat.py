@@ -31,3 +31,18 @@ def ignored_argument(name: str, why: str, stacklevel: int = 3) -> None:
     ``stacklevel`` counts from this function (3: the caller of the function that calls it).
     """
     warnings.warn(f"{name} has no effect ({why}); stop passing it", DeprecationWarning, stacklevel)
+
+
+def renamed_attribute(old: str, new: str) -> property:
+    """A read-only property ``old`` that returns attribute ``new``, with a warning.
+
+    Put it in the class body: ``gap = renamed_attribute("gap", "gap_first_order")``.
+    """
+
+    def get(self):
+        warnings.warn(
+            f"{type(self).__name__}.{old} has been renamed {new}; use that", DeprecationWarning, 2
+        )
+        return getattr(self, new)
+
+    return property(get, doc=f"Deprecated alias of :attr:`{new}`.")
