@@ -645,9 +645,9 @@ def test_sigint_during_a_real_sweep(tmp_path, workers):
                 "--samples",
                 "2000000",
                 "--periods",
-                "1000",
+                "10",
             ],
-            "--samples 2000000 x --periods 1000: 2e+09 points",
+            "--samples 2000000: 2e+06 points",
         ),
         (
             ["connection", "scaled_two_link", "--points", "100000000"],

@@ -60,7 +60,7 @@ def _error_line(exc) -> str:
 # tracemalloc on scaled_three_link): beyond the budget a command refuses up front, with the
 # estimate, instead of growing until the machine kills it.
 _MEMORY_BUDGET = 2e9
-# (a recorded sample: ~8 kB of resident memory measured by /usr/bin/time at 20000 samples;
+# (a trajectory sample: ~8 kB of resident memory measured by /usr/bin/time at 20000 samples;
 # a --grid-plot cell ~0.3 kB, computed in blocks by fan_maps: 100 -> 109 MB from 20 to 180
 # points on scaled_three_link, so 1 kB leaves a margin for the figure's images)
 _BYTES_PER_CELL = {"--grid-plot": 1e3, "--mat": 2.5e3, "table": 200.0, "recording": 10e3}
@@ -307,12 +307,12 @@ def _cmd_gait(args):
     _check_outputs(args, rrd=_RRD)
     system = system_from_spec(args.system)
     gait, where = _gait(args, system)
-    if args.rrd:
+    if args.rrd:  # the trajectory is held in memory; its periods are streamed to the file
         _check_memory(
-            args.samples * args.periods,
+            args.samples,
             _BYTES_PER_CELL["recording"],
-            f"--samples {args.samples} x --periods {args.periods}",
-            "record at most {allowed} samples in all",
+            f"--samples {args.samples}",
+            "use --samples <= {allowed}",
         )
     with _integrating(where):
         cost = gait_cost(system, gait)
