@@ -145,7 +145,7 @@ def _evaluate(system, alpha, alpha_dot, dt, objective, model):
         dx = float(np.sum(objective.measure(xi)) * dt)
     length = 0.0  # a linear objective does not use it: skip the power evaluation
     if objective.per_length:
-        length = float(np.sum(np.sqrt(system.power(alpha, alpha_dot))) * dt)
+        length = float(np.sum(system.metric.norm(alpha, alpha_dot)) * dt)
     return objective.value(dx, length)
 
 
@@ -304,7 +304,7 @@ def local_optimize(
 
         def slack(x):
             alpha, alpha_dot = sampler.states(x, pos, vel)
-            return budget - float(np.sum(np.sqrt(system.power(alpha, alpha_dot))) * dt)
+            return budget - float(np.sum(system.metric.norm(alpha, alpha_dot)) * dt)
 
         harmonics = np.arange(x0.size) % (2 * n_harmonics + 1) != 0
         while slack(x0) < 0:  # shrink the start about its mean shape into the budget

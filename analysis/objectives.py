@@ -153,19 +153,22 @@ class AbstractObjective(abc.ABC):
             return t[..., 0][()]  # no arithmetic: keeps the x-objectives bit-identical
         return (t @ np.asarray(self.direction))[()]
 
-    def rate(self, state):
-        r"""First-order integrands :math:`(w\cdot\xi,\ F = \sqrt P)` of a solved state.
+    def rate(self, system, alpha, alpha_dot):
+        r"""First-order integrands :math:`(w\cdot\xi,\ F)` at states, from one solve.
+
+        :math:`F = P^{1/d}` is the system's Finsler norm (:math:`\sqrt P` for drag).
 
         Parameters
         ----------
-        state : the result of ``system.solve(alpha, alpha_dot)``
-            With ``body_velocity`` ``shape=[..., 3]`` and ``power`` ``shape=[...]``.
+        system : AbstractDissipativeLocomotor
+        alpha, alpha_dot : array_like, shape=[..., m]
 
         Returns
         -------
         measured, F : ndarray, shape=[...]
         """
-        return self.measure(state.body_velocity), np.sqrt(state.power)
+        state = system.solve(alpha, alpha_dot)
+        return self.measure(state.body_velocity), system.metric.norm_of_power(state.power)
 
     def __str__(self):
         return self.name

@@ -187,8 +187,8 @@ def test_fan_maps_in_blocks_equal_the_full_fan_grid(monkeypatch):
     system = scaled_three_link()
     a1, a2 = np.linspace(-1.2, 1.0, 7), np.linspace(-0.9, 1.3, 4)
     grid = np.stack(np.meshgrid(a1, a2, indexing="ij"), axis=-1)
-    full = FanMaps.of(fan_grid(system, grid, resolution=64))
-    monkeypatch.setattr(height_plots, "_BLOCK_STATES", 2 * 64 * a2.size)  # 2 rows per block
+    full = FanMaps.of(fan_grid(system, grid))
+    monkeypatch.setattr(height_plots, "_BLOCK_STATES", 2 * a2.size)  # 2 rows per block
     blocks = fan_maps(system, a1, a2)
     np.testing.assert_array_equal(blocks.n_sectors, full.n_sectors)
     np.testing.assert_allclose(blocks.fractions, full.fractions, atol=1e-15)

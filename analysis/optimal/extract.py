@@ -131,7 +131,7 @@ def stroke_gait(centre, direction, half_length: float) -> FourierGait:
 def _stroke_efficiency(system, p, objective):
     """First-order efficiency of an infinitesimal stroke at ``p[:2]`` along angle ``p[2]``."""
     tau = np.array([[np.cos(p[2]), np.sin(p[2])]])
-    measured, F = objective.rate(system.solve(np.asarray(p[:2])[None], np.concatenate([tau, -tau])))
+    measured, F = objective.rate(system, np.asarray(p[:2])[None], np.concatenate([tau, -tau]))
     return _RATIO.value(measured.sum(), F.sum())
 
 

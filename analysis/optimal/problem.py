@@ -149,7 +149,7 @@ def interval_integrands(system, alpha, objective=X_DISPLACEMENT):
     """
     a = np.asarray(alpha, dtype=float)[..., None, None]
     tau = np.array([[1.0], [-1.0]])
-    d, f = objective.rate(system.solve(a, tau))
+    d, f = objective.rate(system, a, tau)
     return d.sum(axis=-1), f.sum(axis=-1)
 
 
@@ -175,7 +175,7 @@ def directional_integrands(system, alpha, directions, objective=X_DISPLACEMENT):
     a, F : ndarray, shape=[..., J]
         :math:`A_x(\alpha, \tau_k)` (in general :math:`w\cdot A`) and :math:`F(\alpha, \tau_k)`.
     """
-    return objective.rate(system.solve(np.asarray(alpha)[..., None, :], directions))
+    return objective.rate(system, np.asarray(alpha)[..., None, :], directions)
 
 
 def first_order_integrals(
@@ -205,6 +205,6 @@ def first_order_integrals(
     half = 0.5 * np.diff(edges)
     t = (0.5 * (edges[1:] + edges[:-1]))[:, None] + half[:, None] * GL_NODES
     alpha, alpha_dot = gait.state(t.ravel())
-    measured, F = objective.rate(system.solve(alpha, alpha_dot))
+    measured, F = objective.rate(system, alpha, alpha_dot)
     w = (half[:, None] * GL_WEIGHTS).ravel()
     return float(w @ measured), float(w @ F)

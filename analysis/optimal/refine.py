@@ -30,7 +30,7 @@ def exact_objective(system, gait, objective, rtol: float = 1e-9) -> float:
     r"""The objective of ``gait`` on the exact dynamics, from one solve.
 
     Uses :func:`~analysis.integrate.solve_gait`: its switch-located Gauss–Legendre nodes give
-    both the net displacement and :math:`\ell = \int \sqrt{P}\,dt`.
+    both the net displacement and :math:`\ell = \int F\,dt`, :math:`F = P^{1/d}`.
 
     Parameters
     ----------
@@ -42,7 +42,8 @@ def exact_objective(system, gait, objective, rtol: float = 1e-9) -> float:
     objective = as_objective(objective)
     sol = solve_gait(system, gait, rtol)
     x = float(objective.measure(sol.displacement))
-    length = float(np.sum(sol.node_weights * np.sqrt(np.maximum(sol.power, 0.0))))
+    f = system.metric.norm_of_power(np.maximum(sol.power, 0.0))
+    length = float(np.sum(sol.node_weights * f))
     return float(objective.value(x, length))
 
 
