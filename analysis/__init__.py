@@ -43,6 +43,7 @@ _OWNERS = {
         ("LocalOptimum", "fit_fourier", "gait_objective", "local_optimize"), "local_optimizer"
     ),
     **dict.fromkeys(("OptimalGait", "optimize_gait"), "optimal"),
+    **dict.fromkeys(("AbstractObjective", "Displacement", "Efficiency"), "objectives"),
     **dict.fromkeys(
         ("Prediction", "compare_prediction", "motility_integral", "predicted_displacement"),
         "prediction",
@@ -61,6 +62,9 @@ _MOVED = dict.fromkeys(
 )
 
 __all__ = [
+    "AbstractObjective",
+    "Displacement",
+    "Efficiency",
     "AbstractGait",
     "FanGrid",
     "FourierGait",
@@ -137,6 +141,7 @@ if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerl
         trajectory,
     )
     from .local_optimizer import LocalOptimum, fit_fourier, gait_objective, local_optimize
+    from .objectives import AbstractObjective, Displacement, Efficiency
     from .optimal import OptimalGait, optimize_gait
     from .output.recording import RecordingError, record_runs, record_trajectory
     from .prediction import (
