@@ -41,7 +41,8 @@ def max_sum_run(values, min_cells: int = 1):
     Returns
     -------
     i, j : int
-        Start and stop (exclusive) of the run.
+        Start and stop (exclusive) of the run; among runs whose sums tie to round-off
+        (``n eps sum|values|``), the one that ends last.
     total : float
         Its sum.
     """
@@ -54,7 +55,10 @@ def max_sum_run(values, min_cells: int = 1):
     hit = prefix[: lowest.size] == lowest
     where = np.maximum.accumulate(np.where(hit, np.arange(lowest.size), 0))
     gains = prefix[min_cells:] - lowest
-    k = int(np.argmax(gains))
+    # Runs whose sums agree to round-off (e.g. the mirror images of a symmetric body) tie: take
+    # the last, so the choice does not depend on how a numpy version rounds the prefix sums.
+    tie = v.size * np.finfo(float).eps * np.abs(v).sum()
+    k = int(np.flatnonzero(gains >= gains.max() - tie)[-1])
     return int(where[k]), k + min_cells, float(gains[k])
 
 
