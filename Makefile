@@ -4,7 +4,14 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo paper test lint bench clean
+# The supported range, tested at both ends: the lowest Python with every dependency at its
+# declared floor (constraints-floors.txt), and the newest Python with the newest releases.
+# An interpreter is found on PATH or under pyenv; override with FLOORS_PYTHON=/path/to/python.
+find_python = $(shell for p in python$(1) $$(ls -d $${PYENV_ROOT:-$$HOME/.pyenv}/versions/$(1).*/bin/python$(1) 2>/dev/null | sort -V | tail -n 1); do "$$p" -c '' 2>/dev/null && command -v "$$p" && break; done)
+FLOORS_PYTHON ?= $(call find_python,3.10)
+NEWEST_PYTHON ?= $(call find_python,3.13)
+
+.PHONY: demo paper test lint test-floors test-newest test-all bench clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -27,8 +34,33 @@ lint: $(STAMP)
 test: lint
 	$(PY) -m pytest -q
 
+# Lint and suite against every declared floor, in a separate environment.
+.venv-floors/.installed: pyproject.toml constraints-floors.txt
+	@test -n "$(FLOORS_PYTHON)" || { echo "make: no Python 3.10 found (set FLOORS_PYTHON)" >&2; exit 2; }
+	rm -rf .venv-floors
+	$(FLOORS_PYTHON) -m venv .venv-floors
+	.venv-floors/bin/python -m pip install --quiet -c constraints-floors.txt -e ".[test]"
+	touch $@
+
+test-floors: .venv-floors/.installed
+	.venv-floors/bin/python -m ruff check --no-cache .
+	.venv-floors/bin/python -m pytest -q -p no:cacheprovider
+
+# The suite on the newest Python with the newest releases of everything.
+.venv-newest/.installed: pyproject.toml
+	@test -n "$(NEWEST_PYTHON)" || { echo "make: no Python 3.13 found (set NEWEST_PYTHON)" >&2; exit 2; }
+	rm -rf .venv-newest
+	$(NEWEST_PYTHON) -m venv .venv-newest
+	.venv-newest/bin/python -m pip install --quiet --upgrade -e ".[test]"
+	touch $@
+
+test-newest: .venv-newest/.installed
+	.venv-newest/bin/python -m pytest -q -p no:cacheprovider
+
+test-all: test test-floors test-newest
+
 bench: $(STAMP)
 	for f in benchmarks/bench_*.py; do $(PY) $$f || exit 1; done
 
 clean:
-	rm -rf $(VENV) out .pytest_cache .ruff_cache
+	rm -rf $(VENV) .venv-floors .venv-newest out .pytest_cache .ruff_cache

@@ -19,6 +19,7 @@ import concurrent.futures
 import os
 import re
 import subprocess
+import sys
 import tempfile
 import zlib
 from pathlib import Path
@@ -432,7 +433,7 @@ def test_full_disk_recording_fails_clearly(tmp_path, run, monkeypatch):
 
 
 def test_recordings_pass_rerun_verify(tmp_path, run):
-    rerun = Path(__file__).resolve().parents[1] / ".venv" / "bin" / "rerun"
+    rerun = Path(sys.executable).parent / "rerun"  # the CLI of the rerun-sdk under test
     # rerun-sdk (a runtime dependency) installs the CLI; its absence is a failure, not a skip
     assert rerun.exists(), f"rerun CLI missing at {rerun}"
     helps = subprocess.run([rerun, "rrd", "--help"], capture_output=True, text=True).stdout

@@ -11,6 +11,7 @@ and the standard analyses run on it.
 """
 
 import subprocess
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -171,7 +172,7 @@ def test_trajectory_cost_and_recording(tmp_path):
     assert gc.metric_length**2 <= GAIT.period * gc.energy * (1 + 1e-9)
     path = record_trajectory(traj, SYSTEM, tmp_path / "backbone.rrd")
     assert Path(path).stat().st_size > 0
-    rerun = Path(__file__).resolve().parents[1] / ".venv" / "bin" / "rerun"
+    rerun = Path(sys.executable).parent / "rerun"  # the CLI of the rerun-sdk under test
     assert rerun.exists(), f"rerun CLI (installed by rerun-sdk) missing at {rerun}"
     out = subprocess.run([rerun, "rrd", "verify", str(path)], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
