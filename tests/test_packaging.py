@@ -6,6 +6,7 @@ CITATION.cff, LICENSE, constraints-floors.txt (what `make test-floors` installs)
 """
 
 import importlib.metadata
+import os
 import re
 import subprocess
 import sys
@@ -96,3 +97,32 @@ def test_floors_run_uses_the_declared_minimum_python():
     makefile = (ROOT / "Makefile").read_text()
     assert f"FLOORS_PYTHON ?= $(call find_python,{lowest})" in makefile
     assert PYPROJECT["tool"]["ruff"]["target-version"] == "py" + lowest.replace(".", "")
+
+
+SECTIONS = (
+    "configuration",
+    "convex dissipation",
+    "piecewise connection",
+    "finsler metric",
+    "gaits",
+    "convex relaxation",
+    "conventions",
+    "dry",
+    "body frames",
+)
+
+
+def test_math_notes_have_the_nine_cited_sections_and_every_citation_resolves():
+    headings = re.findall(r"^## §(\d+) (.*)$", (ROOT / "docs" / "math.md").read_text(), re.M)
+    assert [int(n) for n, _ in headings] == list(range(1, 10))
+    for (_, title), topic in zip(headings, SECTIONS, strict=True):
+        assert topic in title.lower(), (title, topic)
+    cited = set()
+    for folder, dirs, files in os.walk(ROOT):
+        dirs[:] = [d for d in dirs if not d.startswith(".") and d != "out"]  # venvs, git, output
+        for name in files:
+            if name.endswith((".py", ".md")):
+                text = Path(folder, name).read_text()
+                for first, last in re.findall(r"docs/math\.md §(\d+)(?:[–-](\d+))?", text):
+                    cited.update(range(int(first), int(last or first) + 1))
+    assert cited and cited <= set(range(1, 10))
