@@ -126,3 +126,12 @@ def test_math_notes_have_the_nine_cited_sections_and_every_citation_resolves():
                 for first, last in re.findall(r"docs/math\.md §(\d+)(?:[–-](\d+))?", text):
                     cited.update(range(int(first), int(last or first) + 1))
     assert cited and cited <= set(range(1, 10))
+
+
+@pytest.mark.parametrize("name", ["RESULTS.md", "CLAIMS.md"])
+def test_committed_paper_outputs_hold_no_run_times(name):
+    # Run times differ on every run, so a committed output that held one could never be
+    # regenerated cleanly; the papers print them to the terminal instead.
+    for path in sorted((ROOT / "papers").glob(f"*/{name}")):
+        text = path.read_text()
+        assert not re.search(r"\btime \(s\)|\d s\)|\bin \d+(\.\d+)? s\b", text), path
