@@ -78,6 +78,29 @@ class AbstractLocomotor(abc.ABC):
         r"""The Finsler metric :math:`F = P^{1/d}` induced by dissipation (:class:`PowerMetric`)."""
         return PowerMetric(self)
 
+    def with_frame(self, frame):
+        r"""The same system in another body frame :math:`g' = g\,\beta(\alpha)`.
+
+        Contract (an overridable hook): returns a locomotor of the same shape dimension whose
+        body velocity is :math:`\mathrm{Ad}_{\beta^{-1}}\xi + \beta^{-1}\dot\beta` and whose
+        power is this one's. This implementation takes a
+        :class:`~finsler.frames.AbstractBodyFrame` (it calls ``frame.reframe(self)``: a
+        dissipative system stays dissipative, with its dissipation transformed); a subclass
+        may also accept named frames of its own and pass everything else here.
+
+        Parameters
+        ----------
+        frame : finsler.frames.AbstractBodyFrame
+            Pose of the new frame in this system's body frame, as a function of shape.
+        """
+        reframe = getattr(frame, "reframe", None)
+        if not callable(reframe):
+            raise TypeError(
+                "frame must be a body frame (finsler.frames.AbstractBodyFrame, e.g. a "
+                f"GridFrame or FunctionFrame), got {type(frame).__name__}"
+            )
+        return reframe(self)
+
     def check_state(self, alpha, alpha_dot):
         """Validate and broadcast a state; returns ``(alpha, alpha_dot, batch_shape)``."""
         m = self.shape_dim

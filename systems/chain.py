@@ -16,7 +16,7 @@ link's x-axis points toward the head; joint ``k`` has angle
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import final
 
 import numpy as np
@@ -260,6 +260,18 @@ class LinkChain(AbstractDissipativeLocomotor):
     def body_frame(self, alpha):
         """Pose of the body frame in the tail link's frame, ``shape=[..., 3]``."""
         return se2.inverse(self.link_poses(alpha)[..., 0, :])
+
+    def with_frame(self, frame):
+        """The same chain in another body frame: a named frame, or any body frame.
+
+        A name in :data:`FRAMES` or a link index gives the chain with that ``frame``
+        (``dataclasses.replace``); a :class:`~finsler.frames.AbstractBodyFrame` (the pose of
+        the new frame in this chain's body frame) gives the framed locomotor of
+        :meth:`finsler.AbstractLocomotor.with_frame`.
+        """
+        if isinstance(frame, (str, int, np.integer)):
+            return replace(self, frame=frame)
+        return super().with_frame(frame)
 
     # ------------------------------------------------------------------ dissipation
     def channel_state(self, alpha, alpha_dot) -> ChannelState:
