@@ -45,7 +45,7 @@ in ``2 n1 n2`` unknowns (:meth:`PerturbationProblem.translation_system`). Both a
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -308,10 +308,10 @@ class PerturbationProblem:
         x = np.moveaxis(np.asarray(r, dtype=float), -1, 0).ravel()
         return float(0.5 * x @ (h_mat @ x) + h @ x + c)
 
-    def solve(self):
-        r"""The minimiser: frame poses ``(r_x, r_y, θ_β)`` at the nodes, ``shape=[n1, n2, 3]``.
+    def solve_rotation(self):
+        r"""The optimal :math:`\theta_\beta` at the nodes, ``shape=[n1, n2]``, 0 at :attr:`reference`.
 
-        :math:`\theta_\beta` is pinned to 0 at :attr:`reference`; :math:`r` is unique.
+        Solves :math:`K\theta + b = 0` (:meth:`rotation_system`) with the constant pinned.
         """
         from scipy.sparse.linalg import spsolve
 
@@ -320,10 +320,66 @@ class PerturbationProblem:
         free = np.flatnonzero(np.arange(n) != self.reference)
         theta = np.zeros(n)
         theta[free] = spsolve(k[free][:, free].tocsc(), -b[free])
+        return theta.reshape(self.alpha1.size, self.alpha2.size)
+
+    def solve_translation(self):
+        r"""The optimal :math:`r` at the nodes, ``shape=[n1, n2, 2]``: :math:`Hx + h = 0`."""
+        from scipy.sparse.linalg import spsolve
+
         h_mat, h, _ = self.translation_system()
-        r = spsolve(h_mat.tocsc(), -h)
+        x = spsolve(h_mat.tocsc(), -h)
+        return np.moveaxis(x.reshape(2, self.alpha1.size, self.alpha2.size), 0, -1)
+
+    def rotated(self, theta) -> PerturbationProblem:
+        r"""The same problem for the system in the frame :math:`(0, 0, \theta_\beta)`.
+
+        ``theta`` (``shape=[n1, n2]``) is interpolated as by :class:`~finsler.frames.GridFrame`,
+        whose derivative at the nodes gives :math:`g = \nabla\theta_\beta`; the moments change in
+        closed form (:math:`A'_v = R^\top A_v`, :math:`A'_\theta = A_\theta + g\cdot e`).
+        """
+        theta = np.asarray(theta, dtype=float)
         shape = (self.alpha1.size, self.alpha2.size)
-        return np.stack([r[:n].reshape(shape), r[n:].reshape(shape), theta.reshape(shape)], -1)
+        poses = np.zeros(shape + (3,))
+        poses[..., 2] = theta
+        g = GridFrame(self.alpha1, self.alpha2, poses).derivative(self.points)[:, 2]
+        g = g.reshape(shape + (2,))
+        first, second = self.moments.first, self.moments.second
+        c, s = np.cos(theta)[..., None, None], np.sin(theta)[..., None, None]
+        rot = np.concatenate(
+            [np.concatenate([c, -s], -1), np.concatenate([s, c], -1)], -2
+        )  # R(θ), [n1, n2, 2, 2]
+        fv, ft = first[..., :2, :], first[..., 2, :]
+        new_first = np.concatenate(
+            [np.einsum("...ji,...jk->...ik", rot, fv), (ft + 0.5 * g)[..., None, :]], -2
+        )
+        svv = np.einsum("...ji,...jk,...kl->...il", rot, second[..., :2, :2], rot)
+        svt = np.einsum(
+            "...ji,...j->...i", rot, second[..., :2, 2] + np.einsum("...ij,...j->...i", fv, g)
+        )
+        stt = second[..., 2, 2] + 2 * np.sum(g * ft, -1) + 0.5 * np.sum(g * g, -1)
+        new_second = np.concatenate(
+            [
+                np.concatenate([svv, svt[..., :, None]], -1),
+                np.concatenate([svt, stt[..., None]], -1)[..., None, :],
+            ],
+            -2,
+        )
+        return replace(self, moments=AngularMoments(new_first, new_second))
+
+    def solve(self):
+        r"""The minimiser: frame poses ``(r_x, r_y, θ_β)`` at the nodes, ``shape=[n1, n2, 3]``.
+
+        The rotation first (:meth:`solve_rotation`); then the translation, which the rotation
+        does not change in the continuum (:math:`\lVert A'_v\rVert` is rotation invariant), is
+        solved in the rotated frame (:meth:`rotated`), where the rotation rate that couples
+        ``x`` and ``y`` is smallest and so is the discretisation error of the coupling:
+        :math:`r = R(\theta_\beta) s` with ``s`` the translation found there.
+        """
+        theta = self.solve_rotation()
+        s = self.rotated(theta).solve_translation()
+        c, sn = np.cos(theta), np.sin(theta)
+        r = np.stack([c * s[..., 0] - sn * s[..., 1], sn * s[..., 0] + c * s[..., 1]], -1)
+        return np.concatenate([r, theta[..., None]], -1)
 
 
 def perturbation_problem(
