@@ -22,11 +22,12 @@ from typing import final
 import numpy as np
 
 from finsler import AbstractDissipativeLocomotor, ChannelDissipation, ChannelState, se2
+from finsler.frames import AbstractBodyFrame
 from finsler.validation import as_float_array
 
 from .drag import AbstractLinkDrag, ViscousDrag, link_channel_coefficients
 
-__all__ = ["FRAMES", "LinkChain"]
+__all__ = ["FRAMES", "FramedChain", "LinkChain"]
 
 FRAMES = ("com-mean", "centered", "tail", "head")
 
@@ -266,11 +267,14 @@ class LinkChain(AbstractDissipativeLocomotor):
 
         A name in :data:`FRAMES` or a link index gives the chain with that ``frame``
         (``dataclasses.replace``); a :class:`~finsler.frames.AbstractBodyFrame` (the pose of
-        the new frame in this chain's body frame) gives the framed locomotor of
-        :meth:`finsler.AbstractLocomotor.with_frame`.
+        the new frame in this chain's body frame) gives a :class:`FramedChain`: the framed
+        locomotor of :meth:`finsler.AbstractLocomotor.with_frame` that still has its links
+        (for drawings and recordings).
         """
         if isinstance(frame, (str, int, np.integer)):
             return replace(self, frame=frame)
+        if isinstance(frame, AbstractBodyFrame):
+            return FramedChain(self, frame)
         return super().with_frame(frame)
 
     # ------------------------------------------------------------------ dissipation
@@ -317,3 +321,80 @@ class LinkChain(AbstractDissipativeLocomotor):
             f"LinkChain(link_lengths={self.link_lengths.tolist()}, drag={self.drag!r}, "
             f"frame={self.frame!r})"
         )
+
+
+@final
+@dataclass(frozen=True, eq=False, repr=False)
+class FramedChain(AbstractDissipativeLocomotor):
+    """A :class:`LinkChain` in a shape-dependent body frame, with its links (``chain.with_frame``).
+
+    The physics is that of :class:`finsler.frames.FramedDissipativeLocomotor`; the links are
+    the chain's, posed in the new frame, so that drawings and recordings work in it.
+
+    Parameters
+    ----------
+    chain : LinkChain
+    frame : finsler.frames.AbstractBodyFrame
+        Pose of the new frame in the chain's body frame, as a function of shape.
+    """
+
+    chain: LinkChain
+    frame: AbstractBodyFrame
+
+    def __post_init__(self):
+        if not isinstance(self.chain, LinkChain):
+            raise TypeError(f"chain must be a LinkChain, got {type(self.chain).__name__}")
+        object.__setattr__(self, "_framed", self.frame.reframe(self.chain))
+
+    @property
+    def shape_dim(self) -> int:
+        """Number of joints, ``N − 1``."""
+        return self.chain.shape_dim
+
+    @property
+    def direction_dependent(self) -> np.ndarray:
+        """The chain's direction-dependent channels."""
+        return self.chain.direction_dependent
+
+    def dissipation(self, alpha):
+        """The chain's channels at shapes ``alpha`` (``[n, m]``), in the new frame."""
+        return self._framed.dissipation(alpha)
+
+    def channel_state(self, alpha, alpha_dot) -> ChannelState:
+        """The chain's direct channel state, in the new frame."""
+        return self._framed.channel_state(alpha, alpha_dot)
+
+    @property
+    def n_links(self) -> int:
+        """Number of links ``N``."""
+        return self.chain.n_links
+
+    @property
+    def link_lengths(self) -> np.ndarray:
+        """The chain's link lengths, tail first."""
+        return self.chain.link_lengths
+
+    @property
+    def total_length(self) -> float:
+        """Sum of the link lengths."""
+        return self.chain.total_length
+
+    def link_poses(self, alpha):
+        """Pose of every link in the new body frame, ``shape=[..., N, 3]`` (tail first)."""
+        beta = self.frame.pose(alpha)
+        return se2.compose(se2.inverse(beta)[..., None, :], self.chain.link_poses(alpha))
+
+    def body_frame(self, alpha):
+        """Pose of the new body frame in the tail link's frame, ``shape=[..., 3]``."""
+        return se2.compose(self.chain.body_frame(alpha), self.frame.pose(alpha))
+
+    def link_velocities(self, alpha, alpha_dot, solver: str = "auto"):
+        """Each link's twist in its own frame, ``shape=[..., N, 3]``: the chain's (physical)."""
+        return self.chain.link_velocities(alpha, alpha_dot, solver)
+
+    def drag_pattern(self, alpha, alpha_dot, solver: str = "auto"):
+        """True where a link slides backward, bool ``shape=[..., N]``: the chain's (physical)."""
+        return self.chain.drag_pattern(alpha, alpha_dot, solver)
+
+    def __repr__(self):
+        return f"FramedChain({self.chain!r}, {self.frame!r})"

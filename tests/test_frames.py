@@ -25,7 +25,10 @@ from finsler.frames import (
     GridFrame,
 )
 from finsler.testing import check_system
+from analysis.output.plots import world_link_segments
+from analysis.output.recording import record_trajectory
 from systems import FRAMES, LinkChain, purcell, scaled_three_link
+from systems.chain import FramedChain
 
 SCALED = scaled_three_link()
 J = np.array([[0.0, -1.0], [1.0, 0.0]])
@@ -76,7 +79,13 @@ def _states(n=20, seed=0):
 def test_framed_body_velocity_is_the_hand_written_transformation(system):
     alpha, alpha_dot = _states()
     framed = system.with_frame(ANALYTIC)
-    assert isinstance(framed, FramedDissipativeLocomotor)
+    assert isinstance(framed, FramedChain)
+    assert isinstance(FramedDissipativeLocomotor(system, ANALYTIC), FramedDissipativeLocomotor)
+    np.testing.assert_allclose(
+        FramedDissipativeLocomotor(system, ANALYTIC).body_velocity(alpha, alpha_dot),
+        framed.body_velocity(alpha, alpha_dot),
+        atol=1e-15,
+    )
     expected = _by_hand(system, alpha, alpha_dot)
     np.testing.assert_allclose(framed.body_velocity(alpha, alpha_dot), expected, atol=1e-13)
     np.testing.assert_allclose(
@@ -195,6 +204,27 @@ def test_world_motion_is_unchanged_by_the_frame():
     np.testing.assert_allclose(
         g_framed, se2.compose(se2.inverse(beta[0]), se2.compose(g, beta[0])), atol=1e-9
     )
+
+
+def test_framed_chain_keeps_its_links_in_the_world_and_records(tmp_path):
+    """The links do not move in the world when the frame changes: g' β⁻¹ (link poses) = β0⁻¹ g (link poses)."""
+    gait = FourierGait([0.1, 0.0], [[0.8, 0.0]], [[0.0, 0.8]])
+    framed = SCALED.with_frame(ANALYTIC)
+    run, run_framed = trajectory(SCALED, gait, 21), trajectory(framed, gait, 21)
+    beta0 = _pose(run.alpha[0])
+    expected = world_link_segments(SCALED, run.alpha, se2.compose(se2.inverse(beta0), run.g))
+    np.testing.assert_allclose(
+        world_link_segments(framed, run_framed.alpha, run_framed.g), expected, atol=1e-9
+    )
+    # the new frame in the tail link: the chain's frame composed with β
+    np.testing.assert_allclose(
+        framed.body_frame(run.alpha), se2.compose(SCALED.body_frame(run.alpha), _pose(run.alpha))
+    )
+    np.testing.assert_array_equal(
+        framed.drag_pattern(run.alpha, run.alpha_dot), SCALED.drag_pattern(run.alpha, run.alpha_dot)
+    )
+    path = record_trajectory(run_framed, framed, tmp_path / "framed.rrd")
+    assert path.stat().st_size > 0
 
 
 def test_constant_offset_is_the_adjoint_of_its_inverse():
