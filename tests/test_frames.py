@@ -15,6 +15,8 @@ from test_rate_independent import Slider
 
 from analysis import FourierGait, net_displacement, trajectory
 from analysis.height import fan_grid, first_harmonic
+from analysis.output.plots import world_link_segments
+from analysis.output.recording import record_trajectory
 from finsler import AbstractLocomotor, se2
 from finsler.frames import (
     ConstantFrame,
@@ -25,8 +27,6 @@ from finsler.frames import (
     GridFrame,
 )
 from finsler.testing import check_system
-from analysis.output.plots import world_link_segments
-from analysis.output.recording import record_trajectory
 from systems import FRAMES, LinkChain, purcell, scaled_three_link
 from systems.chain import FramedChain
 
