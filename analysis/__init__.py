@@ -23,6 +23,7 @@ from .motility import connection_fan, even_part, motility, motility_difference, 
 # name -> the module that owns it
 _OWNERS = {
     **dict.fromkeys(("GaitCost", "gait_cost"), "cost"),
+    **dict.fromkeys(("minimum_perturbation_frame", "perturbation_problem"), "coordinates"),
     **dict.fromkeys(("AbstractGait", "FourierGait", "SineGait", "WaypointGait"), "gaits"),
     **dict.fromkeys(
         ("FanGrid", "HeightFunctions", "fan_grid", "first_harmonic", "height_functions"), "height"
@@ -90,12 +91,14 @@ __all__ = [
     "height_functions",
     "link_chain_from_sysplotter",
     "local_optimize",
+    "minimum_perturbation_frame",
     "motility",
     "motility_difference",
     "motility_integral",
     "net_displacement",
     "odd_part",
     "optimize_gait",
+    "perturbation_problem",
     "predicted_displacement",
     "read_connection",
     "read_system",
@@ -124,6 +127,7 @@ def __dir__():
 
 
 if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerly
+    from .coordinates import minimum_perturbation_frame, perturbation_problem
     from .cost import GaitCost, gait_cost
     from .gaits import AbstractGait, FourierGait, SineGait, WaypointGait
     from .height import FanGrid, HeightFunctions, fan_grid, first_harmonic, height_functions
