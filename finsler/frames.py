@@ -232,8 +232,8 @@ class FunctionFrame(AbstractBodyFrame):
     --------
     >>> import numpy as np
     >>> turn = FunctionFrame(lambda a: np.stack([0 * a[:, 0], 0 * a[:, 0], a[:, 0]], -1), 2)
-    >>> turn.derivative([0.3, 0.1]).round(6)[2].tolist()
-    [1.0, 0.0]
+    >>> bool(np.allclose(turn.derivative([0.3, 0.1])[2], [1.0, 0.0]))
+    True
     """
 
     function: object
