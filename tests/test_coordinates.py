@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from test_rate_independent import Slider
 
-from analysis import FourierGait, compare_prediction
+from analysis import FourierGait, compare_prediction, height_functions
 from analysis.coordinates import (
     angular_moments,
     minimum_perturbation_frame,
@@ -249,3 +249,21 @@ def test_any_locomotor_by_quadrature_and_clear_errors():
         minimum_perturbation_frame(purcell(), axis, axis[::-1])
     with pytest.raises(TypeError, match="system must be an AbstractLocomotor"):
         minimum_perturbation_frame("purcell", axis, axis)
+
+
+def test_height_functions_in_the_optimal_frame():
+    """Downstream use: the rotation's curl height function is frame independent (curl ∇θ = 0).
+
+    Reference: the tail frame's own height functions. height_functions takes the curl by
+    second-order differences on a 13² grid (h = 0.2), where the difference of a gradient's
+    curl from zero is O(h²): measured 0.009 against a largest value of 0.12.
+    """
+    axis = np.linspace(-1.5, 1.5, 31)
+    tail = scaled_three_link("tail")
+    optimal = tail.with_frame(minimum_perturbation_frame(tail, axis, axis))
+    grid = np.linspace(-1.2, 1.2, 13)
+    before, after = height_functions(tail, grid, grid), height_functions(optimal, grid, grid)
+    scale = np.abs(before.curl[..., 2]).max()
+    assert np.abs(after.curl[..., 2] - before.curl[..., 2]).max() < 0.1 * scale
+    # the rotation row of the connection's 1-form part nearly vanishes in the optimal frame
+    assert np.abs(after.linear[..., 2, :]).max() < 0.05 * np.abs(before.linear[..., 2, :]).max()
