@@ -50,6 +50,7 @@ from .validation import as_float_array, as_int
 
 __all__ = [
     "AbstractBodyFrame",
+    "AbstractFramedLocomotor",
     "ConstantFrame",
     "FramedDissipation",
     "FramedDissipativeLocomotor",
@@ -473,10 +474,9 @@ def _framed_dissipation(diss, ad, b):
 
 
 # ---------------------------------------------------------------------- framed locomotors
-@final
 @dataclass(frozen=True, eq=False)
-class FramedLocomotor(AbstractLocomotor):
-    r"""Any locomotor in another body frame: body velocity :math:`\xi'`, power unchanged.
+class AbstractFramedLocomotor(AbstractLocomotor):
+    """A locomotor seen from another body frame: what every framed locomotor shares.
 
     Parameters
     ----------
@@ -498,6 +498,15 @@ class FramedLocomotor(AbstractLocomotor):
         """The system's degree: the power does not depend on the frame."""
         return self.system.homogeneity
 
+    def __repr__(self):
+        return f"{type(self).__name__}({self.system!r}, {self.frame!r})"
+
+
+@final
+@dataclass(frozen=True, eq=False, repr=False)
+class FramedLocomotor(AbstractFramedLocomotor):
+    r"""Any locomotor in another body frame: body velocity :math:`\xi'`, power unchanged."""
+
     def body_velocity(self, alpha, alpha_dot):
         r"""Body velocity :math:`\xi'` in the new frame, ``shape=[..., 3]``."""
         alpha, alpha_dot, _ = self.check_state(alpha, alpha_dot)
@@ -508,37 +517,16 @@ class FramedLocomotor(AbstractLocomotor):
         """Dissipated power, ``shape=[...]``: the system's own."""
         return self.system.power(alpha, alpha_dot)
 
-    def __repr__(self):
-        return f"FramedLocomotor({self.system!r}, {self.frame!r})"
-
 
 @final
-@dataclass(frozen=True, eq=False)
-class FramedDissipativeLocomotor(AbstractDissipativeLocomotor):
-    r"""A dissipative locomotor in another body frame: its dissipation, changed by the frame.
+@dataclass(frozen=True, eq=False, repr=False)
+class FramedDissipativeLocomotor(AbstractFramedLocomotor, AbstractDissipativeLocomotor):
+    """A dissipative locomotor in another body frame: its dissipation, changed by the frame.
 
     The body velocity, power, drag patterns, connection, cones and metric all follow from the
     transformed dissipation (module docstring), exactly as for any dissipative locomotor.
-
-    Parameters
-    ----------
-    system : AbstractDissipativeLocomotor
-    frame : AbstractBodyFrame
-        Of the system's shape dimension.
+    ``system`` is an :class:`~finsler.AbstractDissipativeLocomotor`.
     """
-
-    system: AbstractDissipativeLocomotor
-    frame: AbstractBodyFrame
-
-    @property
-    def shape_dim(self) -> int:
-        """Dimension ``m`` of the shape space."""
-        return self.system.shape_dim
-
-    @property
-    def homogeneity(self) -> int:
-        """The system's degree: the power does not depend on the frame."""
-        return self.system.homogeneity
 
     @property
     def direction_dependent(self) -> np.ndarray:
@@ -554,6 +542,3 @@ class FramedDissipativeLocomotor(AbstractDissipativeLocomotor):
         ad, b = self.frame._maps(alpha)
         shift = np.einsum("ian,na->in", b, alpha_dot)
         return _framed_state(self.system.channel_state(alpha, alpha_dot), ad, shift)
-
-    def __repr__(self):
-        return f"FramedDissipativeLocomotor({self.system!r}, {self.frame!r})"
