@@ -51,7 +51,7 @@ import numpy as np
 
 from finsler import AbstractDissipativeLocomotor, ChannelDissipation, check_locomotor
 from finsler.frames import GridFrame
-from finsler.validation import as_int, check_choice
+from finsler.validation import as_float_array, as_int, check_choice
 
 from .height import _axis, _outer_integral, first_harmonic
 
@@ -115,7 +115,7 @@ def angular_moments(
     """
     check_locomotor(system, 2)
     check_choice(method, "method", METHODS)
-    alpha = np.asarray(alpha, dtype=float)
+    alpha = as_float_array(alpha, "alpha", trailing=2)
     if method == "auto":
         method = "fan" if _has_fans(system, alpha) else "quadrature"
     if method == "fan":

@@ -156,11 +156,6 @@ class AbstractBodyFrame(abc.ABC):
             The shape dimensions differ.
         """
         check_locomotor(system)
-        if system.shape_dim != self.shape_dim:
-            raise ValueError(
-                f"frame is defined on a {self.shape_dim}-D shape space, the system has "
-                f"shape_dim={system.shape_dim}"
-            )
         if isinstance(system, AbstractDissipativeLocomotor):
             return FramedDissipativeLocomotor(system, self)
         return FramedLocomotor(system, self)
@@ -487,6 +482,23 @@ class AbstractFramedLocomotor(AbstractLocomotor):
 
     system: AbstractLocomotor
     frame: AbstractBodyFrame
+
+    def __post_init__(self):
+        check_locomotor(self.system)
+        if isinstance(self, AbstractDissipativeLocomotor) and not isinstance(
+            self.system, AbstractDissipativeLocomotor
+        ):
+            raise TypeError(
+                "system must be an AbstractDissipativeLocomotor for a framed dissipative "
+                f"locomotor, got {type(self.system).__name__} (use FramedLocomotor)"
+            )
+        if not isinstance(self.frame, AbstractBodyFrame):
+            raise TypeError(f"frame must be an AbstractBodyFrame, got {type(self.frame).__name__}")
+        if self.frame.shape_dim != self.system.shape_dim:
+            raise ValueError(
+                f"frame is defined on a {self.frame.shape_dim}-D shape space, the system has "
+                f"shape_dim={self.system.shape_dim}"
+            )
 
     @property
     def shape_dim(self) -> int:

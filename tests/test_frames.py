@@ -339,3 +339,14 @@ def test_bad_frames_are_refused_clearly():
     grid = GridFrame(axis, axis, np.zeros((4, 4, 3)))
     with pytest.raises(ValueError, match=r"alpha must lie in the frame's grid \[-1.0, 1.0\]"):
         chain.with_frame(grid).body_velocity([0.5, 1.5], [1.0, 0.0])
+
+
+def test_framed_locomotors_built_directly_check_their_parts():
+    with pytest.raises(TypeError, match="system must be an AbstractDissipativeLocomotor"):
+        FramedDissipativeLocomotor(_Plain(), ANALYTIC)
+    with pytest.raises(TypeError, match="frame must be an AbstractBodyFrame"):
+        FramedLocomotor(_Plain(), "tail")
+    with pytest.raises(TypeError, match="system must be an AbstractLocomotor"):
+        FramedLocomotor("purcell", ANALYTIC)
+    with pytest.raises(ValueError, match="2-D shape space, the system has shape_dim=1"):
+        FramedDissipativeLocomotor(LinkChain([0.5, 0.5]), ANALYTIC)
