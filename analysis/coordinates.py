@@ -235,7 +235,8 @@ class PerturbationProblem:
         lumped = np.bincount(
             self.triangles.ravel(), np.repeat(self.areas / 3, 3), minlength=self.n_nodes
         )
-        return g1, g2, w, lumped
+        stiffness = (g1.T @ w @ g1 + g2.T @ w @ g2).tocsr()
+        return g1, g2, stiffness, lumped
 
     def _vertex_mean(self, values):
         """Mean over each triangle's vertices of node values ``[n, ...]`` -> ``[T, ...]``."""
@@ -249,11 +250,10 @@ class PerturbationProblem:
         divergence of :math:`L_\theta`: :math:`K\theta + b = 0` is the discrete Poisson problem.
         """
         first, second = self._flat_moments()
-        g1, g2, w, lumped = self._operators()
-        k = g1.T @ w @ g1 + g2.T @ w @ g2
+        g1, g2, k, lumped = self._operators()
         lbar = 2 * self._vertex_mean(first[:, 2])  # L_theta averaged on each triangle, [T, 2]
         b = g1.T @ (self.areas * lbar[:, 0]) + g2.T @ (self.areas * lbar[:, 1])
-        return k.tocsr(), b, float(lumped @ second[:, 2, 2])
+        return k, b, float(lumped @ second[:, 2, 2])
 
     def translation_system(self):
         r"""``(H, h, c)`` of :math:`E_v = \tfrac12 x^\top H x + h^\top x + c`, :math:`x = (r_x, r_y)`.
@@ -267,9 +267,8 @@ class PerturbationProblem:
         from scipy import sparse
 
         first, second = self._flat_moments()
-        g1, g2, w, lumped = self._operators()
+        g1, g2, k, lumped = self._operators()
         n, tri = self.n_nodes, self.triangles
-        k = g1.T @ w @ g1 + g2.T @ w @ g2
         m0, p = second[:, 2, 2], second[:, :2, 2]
         # Cross term 2 Σ_{T,v} (|T|/3) (J r_v)ᵀ D_T f_v with f = <A_θ e>: M = Sᵀ P.
         f = first[tri, 2]  # [T, 3 vertices, 2]
