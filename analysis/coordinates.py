@@ -40,7 +40,11 @@ The discrete energy is then a sum of squares, so its minimiser solves a symmetri
 system: for the rotation, the five-point Laplacian with the natural boundary condition built in
 (:meth:`PerturbationProblem.rotation_system`); for the translation, a positive definite system
 in ``2 n1 n2`` unknowns (:meth:`PerturbationProblem.translation_system`). Both are solved by
-:mod:`scipy.sparse`.
+:mod:`scipy.sparse`. The translation is solved in the rotation-optimal frame
+(:meth:`PerturbationProblem.solve`): the same continuum optimum, but there the rotation rate
+that couples ``x`` and ``y`` is smallest, so the grid resolves the coupling (solved in, say,
+the tail frame the discrete optimum converges far more slowly). The result then converges at
+second order in the grid spacing and does not depend on the frame the system started in.
 """
 
 from __future__ import annotations
