@@ -68,6 +68,11 @@ __all__ = [
 ]
 
 METHODS = ("auto", "fan", "quadrature")
+# <A_θ²> at or below this everywhere (in the rotated frame, where it is the rounding residue
+# of a cancellation when the rotation is pure gauge): the body does not turn, constant
+# translations of the frame cost nothing, and they are pinned. Rotation rates below 1e-6 rad
+# per rad of shape change; the translation would be determined only to about 1/<A_θ²> anyway.
+_NO_ROTATION = 1e-12
 
 
 @dataclass(frozen=True)
@@ -326,11 +331,23 @@ class PerturbationProblem:
         return theta.reshape(self.alpha1.size, self.alpha2.size)
 
     def solve_translation(self):
-        r"""The optimal :math:`r` at the nodes, ``shape=[n1, n2, 2]``: :math:`Hx + h = 0`."""
+        r"""The optimal :math:`r` at the nodes, ``shape=[n1, n2, 2]``: :math:`Hx + h = 0`.
+
+        :math:`r` is unique when the body turns somewhere on the grid (a constant
+        translation then changes :math:`\omega J r`). Where it never turns
+        (:math:`\langle A_\theta^2\rangle` below ``1e-12`` everywhere, e.g. a connection that
+        is a pure change of frame), constant translations cost nothing and :math:`r` is pinned
+        to 0 at :attr:`reference`, as :math:`\theta_\beta` is.
+        """
         from scipy.sparse.linalg import spsolve
 
         h_mat, h, _ = self.translation_system()
-        x = spsolve(h_mat.tocsc(), -h)
+        n = self.n_nodes
+        free = np.arange(2 * n)
+        if np.all(self._flat_moments()[1][:, 2, 2] <= _NO_ROTATION):
+            free = free[(free != self.reference) & (free != n + self.reference)]
+        x = np.zeros(2 * n)
+        x[free] = spsolve(h_mat[free][:, free].tocsc(), -h[free])
         return np.moveaxis(x.reshape(2, self.alpha1.size, self.alpha2.size), 0, -1)
 
     def rotated(self, theta) -> PerturbationProblem:

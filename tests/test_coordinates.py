@@ -21,7 +21,7 @@ from analysis.coordinates import (
     minimum_perturbation_frame,
     perturbation_problem,
 )
-from finsler import se2
+from finsler import AbstractLocomotor, se2
 from finsler.frames import ConstantFrame, FunctionFrame, GridFrame
 from systems import LinkChain, purcell, scaled_three_link
 
@@ -267,3 +267,48 @@ def test_height_functions_in_the_optimal_frame():
     assert np.abs(after.curl[..., 2] - before.curl[..., 2]).max() < 0.1 * scale
     # the rotation row of the connection's 1-form part nearly vanishes in the optimal frame
     assert np.abs(after.linear[..., 2, :]).max() < 0.05 * np.abs(before.linear[..., 2, :]).max()
+
+
+class _Still(AbstractLocomotor):
+    """A body that never moves in its own frame: ξ = 0, power |α̇|²."""
+
+    shape_dim = 2
+
+    def body_velocity(self, alpha, alpha_dot):
+        alpha, alpha_dot, batch = self.check_state(alpha, alpha_dot)
+        return np.zeros(batch + (3,))
+
+    def power(self, alpha, alpha_dot):
+        return np.sum(np.asarray(alpha_dot, dtype=float) ** 2, axis=-1)
+
+
+def test_a_pure_change_of_frame_is_undone_exactly():
+    """Closed form: seen from β(α) (linear here), the still body's optimal frame is β⁻¹ β(α_ref).
+
+    Its connection is pure gauge, ξ' = β⁻¹β̇; P1 fields reproduce linear poses exactly, and the
+    body never turns in the rotated frame, so the translation is pinned at the reference node.
+    """
+    a_r, a_t = np.array([[0.2, -0.1], [0.05, 0.3]]), np.array([0.6, -0.4])
+
+    def pose(a):
+        return np.concatenate([a @ a_r.T + [0.1, -0.2], (a @ a_t)[..., None]], -1)
+
+    def derivative(a):
+        return np.broadcast_to(np.concatenate([a_r, a_t[None]]), a.shape[:-1] + (3, 2))
+
+    seen = _Still().with_frame(FunctionFrame(pose, 2, derivative))
+    problem = perturbation_problem(seen, AXIS1, AXIS2, n_directions=16)
+    frame = GridFrame(AXIS1, AXIS2, problem.solve())
+    ref = problem.points[problem.reference]
+    expected = se2.compose(se2.inverse(pose(problem.points)), pose(ref))
+    np.testing.assert_allclose(frame.poses.reshape(-1, 3), expected, atol=1e-12)
+    # Between the nodes the bicubic spline of these (trigonometric) poses and its derivative
+    # are accurate to O(h^3) or better, so what is left of the connection shrinks at least
+    # 8-fold per halving of h (measured: 1.2e-4, 6.4e-6, 6.1e-7 on 9, 17, 33 nodes per axis).
+    alpha, alpha_dot = np.random.default_rng(9).uniform(-0.9, 0.9, (2, 50, 2))
+    left = []
+    for n in (9, 17):
+        axis = np.linspace(-1.2, 1.4, n)
+        fine = minimum_perturbation_frame(seen, axis, axis, n_directions=16)
+        left.append(np.abs(seen.with_frame(fine).body_velocity(alpha, alpha_dot)).max())
+    assert left[1] < left[0] / 8, left
