@@ -6,7 +6,10 @@ Nothing here knows about links; concrete bodies live in :mod:`systems`.
 # The single source of the package version: pyproject.toml reads it from here (hatch).
 __version__ = "0.1.0"
 
-from . import se2
+from . import (
+    _compat,  # noqa: F401 - installs the finder of moved modules' old names
+    se2,
+)
 from .connection import ConeFan, FanGrid, PiecewiseConnection, Sector
 from .dissipation import (
     SOLVERS,

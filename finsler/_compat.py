@@ -3,18 +3,55 @@
 from __future__ import annotations
 
 import importlib
+import importlib.abc
+import importlib.util
 import sys
 import warnings
 
+# Every module that moved, by its old name. Old names are resolved by the finder below, so
+# no file is left at an old path; the table is the one record of what moved (CHANGELOG.md).
+MOVED_MODULES = {
+    "finsler._validation": "finsler.validation",
+    "analysis.conformance": "finsler.testing",
+    "analysis.plots": "analysis.output.plots",
+    "analysis.recording": "analysis.output.recording",
+    "analysis.optimal.figures": "analysis.output.optimal_figures",
+    "analysis.optimal.recording": "analysis.output.optimal_recording",
+    "analysis.optimal.report": "analysis.app.optimal_report",
+    "analysis.cli": "analysis.app.cli",
+    "analysis.config": "analysis.app.config",
+}
 
-def moved_module(old: str, new: str) -> None:
-    """Make module ``old`` an alias of ``new``: call it from the old module's body.
 
-    The import system returns whatever ``sys.modules[old]`` holds once the old module has
-    run, so ``import old`` and ``from old import name`` both give the new module.
+class _MovedModuleFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
+    """Finds a module by its old name and hands back the module at its new place, with a warning.
+
+    ``import old`` and ``from old import name`` then give the new module itself (the import
+    system keeps the module object that :meth:`create_module` returns).
     """
-    warnings.warn(f"{old} has moved to {new}; import it from there", DeprecationWarning, 3)
-    sys.modules[old] = importlib.import_module(new)
+
+    def find_spec(self, fullname, path=None, target=None):
+        """A spec for an old name of :data:`MOVED_MODULES`, else ``None`` (not ours)."""
+        if fullname not in MOVED_MODULES:
+            return None
+        return importlib.util.spec_from_loader(fullname, self)
+
+    def create_module(self, spec):
+        """The module at the new place (imported now if it was not)."""
+        new = MOVED_MODULES[spec.name]
+        warnings.warn(
+            f"{spec.name} has moved to {new}; import it from there",
+            DeprecationWarning,
+            2,  # warnings skips the import system's own frames: this is the import statement
+        )
+        return importlib.import_module(new)
+
+    def exec_module(self, module):
+        """Nothing to run: the new module has run already."""
+
+
+if not any(isinstance(f, _MovedModuleFinder) for f in sys.meta_path):
+    sys.meta_path.insert(0, _MovedModuleFinder())
 
 
 def moved_name(old: str, name: str, new: str):

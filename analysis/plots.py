@@ -1,5 +1,0 @@
-"""Moved to :mod:`analysis.output.plots`; this old path still works, with a DeprecationWarning."""
-
-from finsler._compat import moved_module
-
-moved_module(__name__, "analysis.output.plots")
