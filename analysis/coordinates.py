@@ -98,9 +98,7 @@ def _has_fans(system, alpha):
     )
 
 
-def angular_moments(
-    system, alpha, method: str = "auto", resolution: int = 256, n_directions: int = 256
-) -> AngularMoments:
+def angular_moments(system, alpha, method: str = "auto", n_directions: int = 256) -> AngularMoments:
     r"""Angular moments of a 2-D system's connection at shapes ``alpha``.
 
     Parameters
@@ -113,8 +111,6 @@ def angular_moments(
         ``"quadrature"``: the periodic trapezoid rule on ``n_directions`` directions of the
         body velocity (any locomotor; exact for a linear connection, error
         :math:`O(n^{-2})` at the kinks of a piecewise one); ``"auto"``: fans where available.
-    resolution : int
-        Directions sampled to locate the fans' boundaries (``"fan"``).
     n_directions : int
         Directions of the quadrature, >= 4 (``"quadrature"``).
 
@@ -133,7 +129,7 @@ def angular_moments(
                 "method='fan' needs a dissipative system with a ChannelDissipation (cones); "
                 "use method='quadrature'"
             )
-        fan = system.connection.fan_grid(alpha, resolution)
+        fan = system.connection.fan_grid(alpha)  # exact boundaries
         b = fan.boundaries
         weights = _outer_integral(b[..., 1:]) - _outer_integral(b[..., :-1])  # [..., S, 2, 2]
         a = fan.linear_maps
@@ -403,7 +399,7 @@ class PerturbationProblem:
 
 
 def perturbation_problem(
-    system, alpha1, alpha2, method: str = "auto", resolution: int = 256, n_directions: int = 256
+    system, alpha1, alpha2, method: str = "auto", n_directions: int = 256
 ) -> PerturbationProblem:
     """The discrete minimum-perturbation problem of ``system`` on the grid ``alpha1 × alpha2``.
 
@@ -413,7 +409,7 @@ def perturbation_problem(
         With ``shape_dim == 2``.
     alpha1, alpha2 : array_like, shape=[n1], [n2]
         Strictly increasing grid axes, at least 3 points each (need not be uniform).
-    method, resolution, n_directions
+    method, n_directions
         How the angular moments are computed (see :func:`angular_moments`).
 
     Returns
@@ -423,14 +419,14 @@ def perturbation_problem(
     check_locomotor(system, 2)
     a1, a2 = _axis(alpha1, "alpha1"), _axis(alpha2, "alpha2")
     mesh = np.stack(np.meshgrid(a1, a2, indexing="ij"), axis=-1)
-    moments = angular_moments(system, mesh, method, resolution, n_directions)
+    moments = angular_moments(system, mesh, method, n_directions=n_directions)
     tri, areas = _triangles(a1, a2)
     reference = (a1.size // 2) * a2.size + a2.size // 2
     return PerturbationProblem(a1, a2, moments, tri, areas, reference)
 
 
 def minimum_perturbation_frame(
-    system, alpha1, alpha2, method: str = "auto", resolution: int = 256, n_directions: int = 256
+    system, alpha1, alpha2, method: str = "auto", n_directions: int = 256
 ) -> GridFrame:
     r"""The body frame that makes the connection as small as possible on a grid (module docstring).
 
@@ -440,7 +436,7 @@ def minimum_perturbation_frame(
         With ``shape_dim == 2``; any locomotor (fans are used where its dissipation has them).
     alpha1, alpha2 : array_like, shape=[n1], [n2]
         Strictly increasing grid axes, at least 3 points each.
-    method, resolution, n_directions
+    method, n_directions
         How the angular moments are computed (see :func:`angular_moments`).
 
     Returns
@@ -460,5 +456,5 @@ def minimum_perturbation_frame(
     >>> optimal.body_velocity([0.2, -0.3], [1.0, 0.0]).shape
     (3,)
     """
-    problem = perturbation_problem(system, alpha1, alpha2, method, resolution, n_directions)
+    problem = perturbation_problem(system, alpha1, alpha2, method, n_directions)
     return GridFrame(problem.alpha1, problem.alpha2, problem.solve())

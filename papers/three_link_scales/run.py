@@ -536,7 +536,7 @@ def write_results(path, cfg, fan, heights, asym, optimal, check, taylor):
         "Serpenoid wave (`SerpenoidGait`), links 1/40, `ViscousDrag(1, 2)` (r = 2), period 1; "
         "Taylor: Δx = ½(r − 1)(bk)² λ per period; corrected: × (1 − 12/(kL)²) (yaw recoil of a "
         "finite body) × (kℓ/2)cot(kℓ/2) (links sampling the tangent), both derived in "
-        "`tests/test_taylor.py`.",
+        "`tests/systems/test_taylor.py`.",
         "",
         "| wavelengths on body | bk | Δx (exact) | Taylor | Δx / Taylor | corrected prediction / Taylor |",
         "|---|---|---|---|---|---|",
@@ -565,7 +565,7 @@ def check_claims(cfg, fan, heights, asym, optimal, check, taylor):
     seen_new = [p for p in new if fan["occurs"][p] > 0]
     claims.append(
         (
-            "Issue 4: the three-link fan has drag patterns a two-link swimmer never shows",
+            "the three-link fan has drag patterns a two-link swimmer never shows",
             f"two-link: only {', '.join(fan['two_link_patterns'])} (one link each way); three-link "
             "patterns with all links sliding the same way occur at "
             + ", ".join(f"{p}: {100 * fan['occurs'][p]:.0f} % of shapes" for p in ("SSS", "RRR"))
@@ -631,7 +631,7 @@ def check_claims(cfg, fan, heights, asym, optimal, check, taylor):
             verdict = f"fails (short by {100 * (1 - fin / best_exact):.2f} %)"
         claims.append(
             (
-                f"Issue 4: on purcell() the relaxation's gait matches or beats the local optimizer ({objective})",
+                f"on purcell() the relaxation's gait matches or beats the local optimizer ({objective})",
                 f"relaxation's final gait (exact) {fin:.5f} against the best of the {len(rows)} "
                 f"local results of turning number ±1 (exact) {best_exact:.5f}: "
                 f"{_pct(fin / best_exact - 1)}; first order: relaxation {res.first_order_value:.5f}, "
@@ -671,7 +671,7 @@ def check_claims(cfg, fan, heights, asym, optimal, check, taylor):
     corrected = t["dx"] / (t["taylor"] * t["corrected"]) - 1
     claims.append(
         (
-            "Issue 4: a 40-link serpenoid chain (r = 2) agrees with Taylor's U = ½(r − 1)(bk)²c within a few percent at bk = 0.1",
+            "a 40-link serpenoid chain (r = 2) agrees with Taylor's U = ½(r − 1)(bk)²c within a few percent at bk = 0.1",
             f"3 wavelengths on the body: Δx/Taylor − 1 = {_pct(raw)}; against Taylor × the derived "
             f"recoil and discretisation corrections: {_pct(corrected)}",
             "holds (with the finite-body corrections)" if abs(corrected) < 0.02 else "fails",

@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from locations import ROOT
 
 from analysis.app.cli import main, sweep_point
 from analysis.app.config import ConfigError, gait_from_spec, system_from_spec
@@ -672,7 +673,7 @@ def test_paper_runs_from_an_installed_wheel(tmp_path):
     import site
     import zipfile
 
-    repo = Path(__file__).resolve().parents[1]
+    repo = ROOT
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}  # not the checkout
     wheels = tmp_path / "whl"
     pip_wheel = [sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", wheels, repo]

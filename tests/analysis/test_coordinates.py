@@ -13,7 +13,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from test_rate_independent import Slider
+from reference_systems import Slider
 
 from analysis import FourierGait, compare_prediction, height_functions
 from analysis.coordinates import (

@@ -18,6 +18,7 @@ import pytest
 import rerun as rr
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from locations import ROOT
 from rerun_files import read_recording, scalars, verify
 
 from analysis import SineGait, trajectory
@@ -37,8 +38,6 @@ from systems import (
     scaled_two_link,
     viscous_two_link,
 )
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def finsler(*args, cwd):

@@ -9,10 +9,10 @@ No ChannelDissipation, cone map or solver of the library is used by the referenc
 
 import numpy as np
 import pytest
+from chain_strategies import chain_states, drags_of
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from independent_kinematics import paper_body_velocities
-from test_invariants import chain_states, drags_of
 
 from systems import scaled_two_link, viscous_two_link
 

@@ -7,11 +7,11 @@ cannot move (scallop theorem), so every efficiency is 0.
 """
 
 import importlib.util
-from pathlib import Path
 
 import pytest
+from locations import ROOT
 
-PATH = Path(__file__).resolve().parents[1] / "docs" / "sweep_example.py"
+PATH = ROOT / "docs" / "sweep_example.py"
 
 
 @pytest.fixture(scope="module")

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from test_rate_independent import Slider
+from reference_systems import Slider
 
 from analysis import FourierGait, net_displacement, trajectory
 from analysis.height import fan_grid, first_harmonic

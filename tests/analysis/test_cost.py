@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
+from reference_systems import WarpedGait
 from scipy.integrate import trapezoid
-from test_integrate import WarpedGait
 
 from analysis import SineGait, WaypointGait, gait_cost, net_displacement
 from finsler import se2

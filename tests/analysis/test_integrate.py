@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
+from reference_systems import WarpedGait
 
 from analysis import (
-    AbstractGait,
     FourierGait,
     SineGait,
     WaypointGait,
@@ -56,32 +56,6 @@ def rk4_fixed(system, gait, n_steps):
         k4 = f(y + h * k3, 2 * n + 2)
         y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     return y
-
-
-@dataclass(frozen=True, eq=False)
-class WarpedGait(AbstractGait):
-    """Same path as ``base``, re-paced: alpha(phi(t)), phi(t) = t + eps*T/(2 pi) sin(2 pi t/T)."""
-
-    base: AbstractGait
-    eps: float
-
-    @property
-    def dim(self):
-        return self.base.dim
-
-    @property
-    def period(self):
-        return self.base.period
-
-    def _evaluate(self, t):
-        w = 2 * np.pi / self.period
-        phi = t + self.eps / w * np.sin(w * t)
-        a, ad = self.base.state(phi)
-        return a, ad * (1 + self.eps * np.cos(w * t))[..., None]
-
-    def reversed(self):
-        # phi is odd, so alpha(phi(-t)) = base.reversed()(phi(t))
-        return WarpedGait(self.base.reversed(), self.eps)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,36 @@
+"""Hypothesis strategies for random link chains and states, shared by several test folders."""
+
+import numpy as np
+from hypothesis import strategies as st
+
+from systems import FRAMES, LinkChain, ScaledDrag
+
+coef = st.floats(0.2, 5.0)
+angle = st.floats(-2.5, 2.5)
+rate = st.floats(-5.0, 5.0)
+
+
+@st.composite
+def chains(draw, max_links=5, per_link=True):
+    """Random chains: N links, random lengths, scaled drag (either side rough), any frame."""
+    n = draw(st.integers(2, max_links))
+    lengths = draw(st.lists(st.floats(0.1, 1.0), min_size=n, max_size=n))
+    if per_link and draw(st.booleans()):
+        drag = [ScaledDrag(draw(coef), draw(coef), draw(coef)) for _ in range(n)]
+    else:
+        drag = ScaledDrag(draw(coef), draw(coef), draw(coef))
+    frame = draw(st.sampled_from(list(FRAMES) + list(range(n))))
+    return LinkChain(lengths, drag, frame)
+
+
+@st.composite
+def chain_states(draw, max_links=5):
+    chain = draw(chains(max_links))
+    m = chain.shape_dim
+    alpha = np.array(draw(st.lists(angle, min_size=m, max_size=m)))
+    alpha_dot = np.array(draw(st.lists(rate, min_size=m, max_size=m)))
+    return chain, alpha, alpha_dot
+
+
+def drags_of(chain):
+    return chain.drag if isinstance(chain.drag, list) else [chain.drag] * chain.n_links
