@@ -107,9 +107,7 @@ class _Switching:
         alpha, alpha_dot = self.gait.state(t)
         rates = np.zeros((t.size, 0))
         if self.asym.size:
-            a = self.system.connection.cone_map(alpha, pattern[:, : self.asym.size])
-            xi = np.einsum("nim,nm->in", a, alpha_dot)
-            rates = self.system.dissipation(alpha).rates(xi, alpha_dot.T).T
+            rates = self.system.cone_rates(alpha, alpha_dot, pattern[:, : self.asym.size])
         return self.from_solution(rates, alpha_dot)
 
 
@@ -229,6 +227,7 @@ def _segments(sw, gait, n_grid, extra_samples=()):
     delta = _PIN * period
     scale = None
     samples, values = np.zeros(0), np.zeros((0, sw.n))
+    located, located_from = np.zeros(0), np.zeros((0, sw.n), dtype=bool)  # switches so far
     fresh = np.unique(new_samples)
     for _ in range(_MAX_ROUNDS):
         # evaluate only the new samples; the sample set only grows
@@ -255,7 +254,24 @@ def _segments(sw, gait, n_grid, extra_samples=()):
             switches = np.zeros(0)
             break
         lo, hi = t[change], t[change + 1]
-        switches, bad = _locate(sw, lo, hi, p[change], t_tol, _ROUNDING * scale)
+        # A bracket around a switch located in an earlier round from the same left pattern
+        # (its pins) needs no new search: the search there gives that switch again.
+        switches, bad = np.full(lo.size, np.nan), np.zeros(lo.size, dtype=bool)
+        if located.size:
+            i = np.clip(np.searchsorted(located, lo), 0, located.size - 1)
+            again = (located[i] >= lo) & (located[i] <= hi)
+            again &= np.all(located_from[i] == p[change], axis=1)
+            switches[again] = located[i[again]]
+        new = np.isnan(switches)
+        if new.any():
+            switches[new], bad[new] = _locate(
+                sw, lo[new], hi[new], p[change][new], t_tol, _ROUNDING * scale
+            )
+            keep = new & ~bad
+            located = np.concatenate([located, switches[keep]])
+            located_from = np.concatenate([located_from, p[change][keep]])
+            order = np.argsort(located)
+            located, located_from = located[order], located_from[order]
         # Accept once every switch is pinned between samples within `delta` of it: another
         # switch hiding in (lo, hi) then shows up as a pattern change in the next round.
         tight = ~bad & (switches - lo <= 2 * delta) & (hi - switches <= 2 * delta)

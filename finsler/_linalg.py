@@ -10,10 +10,21 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["SYM_INDEX", "spd_solve", "sym_inverse", "sym_matvec", "sym_solve"]
+__all__ = [
+    "SYM_FULL",
+    "SYM_INDEX",
+    "spd_solve",
+    "sym_adjugate",
+    "sym_inverse",
+    "sym_matvec",
+    "sym_solve",
+]
 
 # (row, col) of each packed entry of a symmetric 3×3 matrix.
 SYM_INDEX = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
+# Packed index of each entry (i, j): ``packed[SYM_FULL]`` is the full ``(3, 3, N)`` matrix.
+SYM_FULL = np.array([[0, 1, 2], [1, 3, 4], [2, 4, 5]])
+SYM_FULL.setflags(write=False)
 
 
 def sym_matvec(m, x):
@@ -28,27 +39,23 @@ def sym_matvec(m, x):
     )
 
 
+def sym_adjugate(m):
+    """Packed adjugate ``(6, N)`` and determinant ``(N,)`` of packed symmetric ``m`` ``(6, N)``."""
+    a, b, c, d, e, f = m
+    adj = np.stack(
+        [d * f - e * e, c * e - b * f, b * e - c * d, a * f - c * c, b * c - a * e, a * d - b * b]
+    )
+    return adj, a * adj[0] + b * adj[1] + c * adj[2]
+
+
 def sym_inverse(m):
     """Packed inverse of packed symmetric ``m`` ``(6, N)``, by the adjugate.
 
     Exact up to rounding for the well-conditioned positive-definite matrices that drag
     produces.
     """
-    a, b, c, d, e, f = m
-    c00 = d * f - e * e
-    c01 = c * e - b * f
-    c02 = b * e - c * d
-    inv_det = 1.0 / (a * c00 + b * c01 + c * c02)
-    return np.stack(
-        [
-            c00 * inv_det,
-            c01 * inv_det,
-            c02 * inv_det,
-            (a * f - c * c) * inv_det,
-            (b * c - a * e) * inv_det,
-            (a * d - b * b) * inv_det,
-        ]
-    )
+    adj, det = sym_adjugate(m)
+    return adj * (1.0 / det)
 
 
 def sym_solve(m, rhs):

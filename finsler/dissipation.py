@@ -54,7 +54,15 @@ from typing import final
 
 import numpy as np
 
-from ._linalg import SYM_INDEX, spd_solve, sym_inverse, sym_matvec, sym_solve
+from ._linalg import (
+    SYM_FULL,
+    SYM_INDEX,
+    spd_solve,
+    sym_adjugate,
+    sym_inverse,
+    sym_matvec,
+    sym_solve,
+)
 from .pattern import DragPattern
 from .validation import as_float_array, check_choice
 
@@ -122,25 +130,11 @@ class UndeterminedBodyVelocity(ValueError):
         return UndeterminedBodyVelocity(self.indices + offset, total, offset + self.total)
 
 
-def _undetermined(m_base):
-    """Mask ``[N]`` of the states whose packed base normal matrix is singular to rounding."""
-    a, b, c, d, e, f = m_base
+def _undetermined(m_base, det):
+    """Mask ``[N]`` of the states whose packed base normal matrix (determinant ``det``) is singular."""
     with np.errstate(all="ignore"):
-        det = a * (d * f - e * e) + b * (c * e - b * f) + c * (b * e - c * d)
-        ratio = det / (a * d * f)
+        ratio = det / (m_base[0] * m_base[3] * m_base[5])
     return ~(ratio > _SINGULAR_RATIO)
-
-
-def _check_coefficients(forward, backward, n_channels):
-    out = []
-    for name, c in (("forward", forward), ("backward", backward)):
-        c = as_float_array(c, name)
-        if c.shape != (n_channels,):
-            raise ValueError(f"{name} must have shape ({n_channels},), got {c.shape}")
-        if not np.all(np.isfinite(c)) or np.any(c <= 0):
-            raise ValueError(f"{name} coefficients must be finite and > 0")
-        out.append(c)
-    return out
 
 
 def _dot(a, b):
@@ -157,6 +151,79 @@ def _coefficients(forward, backward, rates):
     """Coefficient each channel uses at ``rates`` (``shape=[K, ...]``)."""
     fw = forward.reshape((-1,) + (1,) * (rates.ndim - 1))
     return np.where(rates >= 0, fw, backward.reshape(fw.shape))
+
+
+@final
+@dataclass(frozen=True, eq=False)
+class ChannelCoefficients:
+    r"""Validated forward and backward coefficients of ``K`` channels, with the solver's constants.
+
+    Built once per system (e.g. by :class:`~systems.LinkChain`) and handed to
+    :meth:`ChannelState.from_coefficients`, so that a state built on a hot path does not
+    re-validate coefficients that cannot have changed.
+
+    Parameters
+    ----------
+    forward, backward : array_like, shape=[K]
+        :math:`c^\pm`, finite and ``> 0``.
+    """
+
+    forward: np.ndarray
+    backward: np.ndarray
+
+    def __post_init__(self):
+        arrays = [
+            as_float_array(c, name)
+            for name, c in (("forward", self.forward), ("backward", self.backward))
+        ]
+        for name, c in zip(("forward", "backward"), arrays, strict=True):
+            if c.shape != arrays[0].shape or c.ndim != 1:
+                raise ValueError(f"{name} must have shape (K,) like forward, got {c.shape}")
+            if np.any(c <= 0):
+                raise ValueError(f"{name} coefficients must be finite and > 0")
+            c.setflags(write=False)
+        forward, backward = arrays
+        asym = _asymmetric(forward, backward)
+        n = asym.size
+        # Excess sets J of "enumerate", one per column: e[j, p] = 1 where channel asym[j] is in
+        # the set of pattern p (p's bit j).
+        e = (np.arange(2**n)[None, :] >> np.arange(n)[:, None]) & 1
+        delta = np.abs(backward - forward)[asym]
+        # +1 where the excess is on the backward (r < 0) side, -1 where on the forward side.
+        side = np.where(backward[asym] > forward[asym], 1.0, -1.0)
+        derived = {
+            "forward": forward,
+            "backward": backward,
+            "low": np.minimum(forward, backward),
+            "asym": asym,
+            "delta": delta,
+            "side": side,
+            # Schur system of each pattern, bordered to size n: S_J = E (1/Δ + H) E + (I - E)
+            # with E = diag(e) (rows outside J are identity rows, so g_J = 0 there).
+            "pattern_pair": (e[:, None, :] * e[None, :, :]).astype(float)[..., None],
+            "pattern_diag": (e / delta[:, None] + 1 - e)[..., None],
+            "pattern_rhs": e.astype(float)[..., None],
+            # A pattern is consistent where every side_j * r_j * (+1 in J, -1 outside) <= 0.
+            "pattern_sign": (side[:, None] * (2 * e - 1))[..., None],
+            "pattern_index": np.arange(2**n)[:, None],
+        }
+        for name, value in derived.items():
+            object.__setattr__(self, name, value)
+
+    @property
+    def n_channels(self) -> int:
+        """Number of channels ``K``."""
+        return self.forward.size
+
+
+def _check_coefficients(forward, backward, n_channels) -> ChannelCoefficients:
+    """Validated coefficients of ``n_channels`` channels (the public constructors' check)."""
+    coefficients = ChannelCoefficients(forward, backward)
+    for name in ("forward", "backward"):
+        size = getattr(coefficients, name).size
+        if size != n_channels:
+            raise ValueError(f"{name} must have shape ({n_channels},), got ({size},)")
+    return coefficients
 
 
 @dataclass(frozen=True)
@@ -319,9 +386,26 @@ class ChannelState(AbstractDissipationState):
             raise ValueError(
                 f"shape_rates must have shape {(t.shape[0], t.shape[2])}, got {w.shape}"
             )
-        cf, cb = _check_coefficients(self.forward, self.backward, t.shape[0])
-        object.__setattr__(self, "forward", cf)
-        object.__setattr__(self, "backward", cb)
+        self._set_coefficients(_check_coefficients(self.forward, self.backward, t.shape[0]))
+
+    def _set_coefficients(self, coefficients):
+        object.__setattr__(self, "forward", coefficients.forward)
+        object.__setattr__(self, "backward", coefficients.backward)
+        object.__setattr__(self, "_coefficients", coefficients)
+
+    @classmethod
+    def from_coefficients(cls, body_map, shape_rates, coefficients: ChannelCoefficients):
+        """A state of already validated coefficients (a locomotor's hot path).
+
+        ``body_map`` ``[K, 3, N]`` and ``shape_rates`` ``[K, N]`` are the caller's float64
+        arrays, taken as they are: only ``coefficients`` was validated (once, when it was
+        built), and nothing is validated here.
+        """
+        state = object.__new__(cls)
+        object.__setattr__(state, "body_map", body_map)
+        object.__setattr__(state, "shape_rates", shape_rates)
+        state._set_coefficients(coefficients)
+        return state
 
     def body_velocity(self, solver: str = "auto"):
         r"""Exact minimiser :math:`\xi^*`, ``shape=[3, N]``.
@@ -332,7 +416,7 @@ class ChannelState(AbstractDissipationState):
             ``"auto"`` enumerates up to ``ENUMERATE_MAX`` asymmetric channels.
         """
         check_choice(solver, "solver", SOLVERS)
-        problem = _Problem(self.body_map, self.shape_rates, self.forward, self.backward)
+        problem = _Problem(self.body_map, self.shape_rates, self._coefficients)
         if solver == "auto":
             solver = "enumerate" if problem.n_asym <= ENUMERATE_MAX else "newton"
         return problem.enumerate() if solver == "enumerate" else problem.newton()
@@ -340,8 +424,28 @@ class ChannelState(AbstractDissipationState):
     def minimize(self, solver: str = "auto") -> DissipationMinimum:
         """Exact minimiser with its channel rates and coefficients."""
         xi = self.body_velocity(solver)
-        r = np.einsum("kin,in->kn", self.body_map, xi) + self.shape_rates
+        r = self._rates(xi)
         return DissipationMinimum(xi, r, _coefficients(self.forward, self.backward, r))
+
+    def _rates(self, xi):
+        """Channel rates ``[K, N]`` at body velocities ``xi`` ``[3, N]``."""
+        return np.einsum("kin,in->kn", self.body_map, xi) + self.shape_rates
+
+    def cone_rates(self, pattern):
+        r"""Channel rates ``[K, N]`` on the cone of a drag pattern (docs/math.md §3).
+
+        The minimiser of the quadratic whose direction-dependent channels use the coefficient
+        that ``pattern`` selects, whether or not the pattern is self-consistent there: a
+        smooth function of the state, whose signs tell where the cone ends.
+
+        Parameters
+        ----------
+        pattern : ndarray of bool, shape=[n_asym, N]
+            True where a direction-dependent channel (in the order of
+            :attr:`ChannelDissipation.asymmetric`) runs backward.
+        """
+        problem = _Problem(self.body_map, self.shape_rates, self._coefficients)
+        return self._rates(problem.on_pattern(pattern))
 
 
 @final
@@ -374,9 +478,21 @@ class ChannelDissipation(AbstractDissipation):
             raise ValueError(
                 f"shape_map must have shape [K, m, ...] matching body_map {t.shape}, got {w.shape}"
             )
-        cf, cb = _check_coefficients(self.forward, self.backward, t.shape[0])
-        object.__setattr__(self, "forward", cf)
-        object.__setattr__(self, "backward", cb)
+        coefficients = _check_coefficients(self.forward, self.backward, t.shape[0])
+        object.__setattr__(self, "forward", coefficients.forward)
+        object.__setattr__(self, "backward", coefficients.backward)
+        object.__setattr__(self, "_coefficients", coefficients)
+
+    @classmethod
+    def from_coefficients(cls, body_map, shape_map, coefficients: ChannelCoefficients):
+        """A dissipation of already validated coefficients; the maps are taken as they are."""
+        dissipation = object.__new__(cls)
+        for name, value in (("body_map", body_map), ("shape_map", shape_map)):
+            object.__setattr__(dissipation, name, value)
+        object.__setattr__(dissipation, "forward", coefficients.forward)
+        object.__setattr__(dissipation, "backward", coefficients.backward)
+        object.__setattr__(dissipation, "_coefficients", coefficients)
+        return dissipation
 
     @property
     def homogeneity(self) -> int:
@@ -478,70 +594,72 @@ class ChannelDissipation(AbstractDissipation):
         """The channel state at batch-last shape velocities ``[m, ...]`` (flattened)."""
         t, w = self.flat_maps()
         ad = np.asarray(shape_velocity, dtype=float).reshape(self.shape_dim, t.shape[2])
-        return ChannelState(t, np.einsum("kan,an->kn", w, ad), self.forward, self.backward)
+        rates = np.einsum("kan,an->kn", w, ad)
+        return ChannelState.from_coefficients(t, rates, self._coefficients)
 
 
 class _Problem:
     """One flat batch of minimisations, split into a base quadratic and asymmetric excesses."""
 
-    def __init__(self, t, wr, forward, backward):
-        self.t, self.wr = t, wr
-        asym = _asymmetric(forward, backward)
-        self.n_asym = asym.size
-        low = np.minimum(forward, backward)
+    def __init__(self, t, wr, coefficients: ChannelCoefficients):
+        self.t, self.wr, self.c = t, wr, coefficients
+        self.n_asym = coefficients.asym.size
         # Base normal equations M_b xi + b_b = 0 of every channel at its smaller coefficient.
-        ct = t * low[:, None, None]
+        ct = t * coefficients.low[:, None, None]
         self.m_base = np.empty((6,) + t.shape[2:])
         for q, (i, j) in enumerate(SYM_INDEX):
             np.einsum("kn,kn->n", ct[:, i], t[:, j], out=self.m_base[q])
         self.b_base = np.einsum("kin,kn->in", ct, wr)
-        bad = _undetermined(self.m_base)
+        adjugate, det = sym_adjugate(self.m_base)
+        bad = _undetermined(self.m_base, det)
         if bad.any():
             raise UndeterminedBodyVelocity(np.flatnonzero(bad), bad.size)
-        self.p_base = sym_inverse(self.m_base)
-        self.x_base = sym_matvec(self.p_base, self.b_base)  # base solution is -x_base
-        self.ta, self.wa = t[asym], wr[asym]
-        self.delta = np.abs(backward - forward)[asym]
-        # +1 where the excess is on the backward (r < 0) side, -1 where on the forward side.
-        self.side = np.where(backward[asym] > forward[asym], 1.0, -1.0)
+        self.p_base = (adjugate * (1.0 / det))[SYM_FULL]  # M_b^-1, full [3, 3, N]
+        self.x_base = np.einsum("ijn,jn->in", self.p_base, self.b_base)  # base solution: -x_base
+        self.ta, self.wa = t[coefficients.asym], wr[coefficients.asym]
 
     # ------------------------------------------------------------------ enumerate
     def enumerate(self):
-        n_asym = self.n_asym
-        if n_asym == 0:
+        """Solve all ``2^n`` excess sets at once (a leading pattern axis) and keep the consistent one."""
+        c = self.c
+        if self.n_asym == 0:
             return -self.x_base
-        y = [sym_matvec(self.p_base, tj) for tj in self.ta]  # P t_j
+        ta = self.ta.transpose(1, 0, 2)  # [3, n, N]
+        y = np.einsum("ijn,jkn->ikn", self.p_base, ta)  # P t_j, [3, n, N]
         # Rates of the asymmetric channels at the base solution, and H = T_a P T_aᵀ.
-        r0 = [wj - _dot(tj, self.x_base) for tj, wj in zip(self.ta, self.wa, strict=True)]
-        h = [[None] * n_asym for _ in range(n_asym)]
-        for i in range(n_asym):
-            for j in range(i + 1):
-                h[i][j] = h[j][i] = _dot(self.ta[i], y[j])
-        best_viol = np.full(r0[0].shape, np.inf)
-        best_g = [np.zeros_like(r) for r in r0]
-        for code in range(2**n_asym):
-            excess = [j for j in range(n_asym) if (code >> j) & 1]
-            # Excess forces g_J: (diag(1/delta_J) + H_JJ) g_J = r0_J.
-            s = [
-                [h[i][j] + (1.0 / self.delta[i] if i == j else 0.0) for j in excess] for i in excess
-            ]
-            g = dict(zip(excess, spd_solve(s, [r0[i] for i in excess]), strict=True))
-            viol = 0.0
-            for j in range(n_asym):
-                r = r0[j] - sum(h[j][i] * gi for i, gi in g.items())
-                viol = np.maximum(viol, self.side[j] * r if j in g else -self.side[j] * r)
-            better = viol < best_viol
-            best_viol = np.where(better, viol, best_viol)
-            best_g = [np.where(better, g.get(j, 0.0), bj) for j, bj in enumerate(best_g)]
-        return -(self.x_base + sum(yj * gj for yj, gj in zip(y, best_g, strict=True)))
+        r0 = self.wa - (ta[0] * self.x_base[0] + ta[1] * self.x_base[1] + ta[2] * self.x_base[2])
+        h = np.einsum("ijn,ikn->jkn", ta, y)
+        # Excess forces g of every pattern [P, N]: S_J g = E r0 (bordered Schur systems).
+        s = [[c.pattern_pair[i, j] * h[i, j] for j in range(i + 1)] for i in range(self.n_asym)]
+        for i in range(self.n_asym):
+            s[i][i] = s[i][i] + c.pattern_diag[i]
+        g = np.stack(spd_solve(s, list(c.pattern_rhs * r0[:, None])))  # [n, P, N]
+        r = r0[:, None] - np.einsum("jin,ipn->jpn", h, g)
+        viol = np.max(c.pattern_sign * r, axis=0)  # [P, N]: > 0 where inconsistent
+        chosen = np.argmin(viol, axis=0) == c.pattern_index  # one-hot [P, N]
+        return -(self.x_base + np.einsum("ijn,jpn,pn->in", y, g, chosen))
 
     # ------------------------------------------------------------------ newton
+    def _newton_set(self):
+        scale = np.max(np.abs(self.wr), axis=0, initial=0.0)
+        return _NewtonSet(
+            self.ta, self.wa, self.m_base, self.b_base, scale, self.c.delta, self.c.side
+        )
+
+    def on_pattern(self, backward):
+        """Solution of the quadratic of a drag pattern (bool ``[n_asym, N]``, True: backward)."""
+        if self.n_asym == 0:
+            return -self.x_base
+        # A channel is in excess where it runs on its larger side: backward where side > 0.
+        return -sym_solve(
+            *self._newton_set().pattern_system(backward == (self.c.side[:, None] > 0))
+        )
+
     def newton(self):
         xi = -self.x_base
         if self.n_asym == 0:
             return xi
-        scale = np.max(np.abs(self.wr), axis=0, initial=0.0)
-        sub = _NewtonSet(self.ta, self.wa, self.m_base, self.b_base, scale, self.delta, self.side)
+        sub = self._newton_set()
         out = np.empty_like(xi)
         active = np.arange(xi.shape[1])
         stuck = np.zeros(active.size, dtype=bool)

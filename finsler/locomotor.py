@@ -28,9 +28,11 @@ from .dissipation import (
     SOLVERS,
     AbstractDissipation,
     AbstractDissipationState,
+    ChannelState,
     UndeterminedBodyVelocity,
 )
 from .metric import PowerMetric
+from .pattern import as_pattern_array
 from .validation import as_float_array, broadcast_batch, check_choice
 
 __all__ = ["AbstractDissipativeLocomotor", "AbstractLocomotor", "SolvedState", "check_locomotor"]
@@ -174,12 +176,13 @@ class AbstractDissipativeLocomotor(AbstractLocomotor):
         """
         return np.asarray(self.dissipation(np.zeros((1, self.shape_dim))).asymmetric)
 
-    def _solve(self, alpha, alpha_dot, solver, outputs, channels=None):
+    def _solve(self, alpha, alpha_dot, solver, outputs, channels=None, cone=None):
         """Validate, then solve block by block; ``outputs`` names the arrays to return.
 
         Only the named outputs are allocated (the channel rates of 10^6 states of a long
         chain are hundreds of MB), and the body velocity alone skips the rates entirely;
-        ``"pattern"`` is ``rates[channels] < 0``, kept per block.
+        ``"pattern"`` is ``rates[channels] < 0``, kept per block. With ``cone`` (a validated
+        bool drag pattern ``[..., n_asym]``) the output is ``"rates"`` on that pattern's cone.
 
         Each state is solved at its shape velocity scaled by a power of two to a largest
         component in ``[0.5, 1)`` and scaled back (homogeneity): power-of-two scaling is
@@ -187,10 +190,16 @@ class AbstractDissipativeLocomotor(AbstractLocomotor):
         of the float range no longer underflow or overflow inside the solver.
         """
         alpha, alpha_dot, batch = self.check_state(alpha, alpha_dot)
+        if cone is not None:
+            (alpha, alpha_dot, cone), batch = broadcast_batch(
+                ("alpha", alpha, 1), ("alpha_dot", alpha_dot, 1), ("pattern", cone, 1)
+            )
         check_choice(solver, "solver", SOLVERS)
         m = self.shape_dim
         alpha, alpha_dot = alpha.reshape(-1, m), alpha_dot.reshape(-1, m)
         n = alpha.shape[0]
+        if cone is not None:
+            cone = cone.reshape(n, -1)
         degree = self.homogeneity
         out = {}
         for start in range(0, max(n, 1), CHUNK):
@@ -199,7 +208,14 @@ class AbstractDissipativeLocomotor(AbstractLocomotor):
             unit = np.ldexp(alpha_dot[block], -e[:, None])
             try:
                 state = self.channel_state(alpha[block], unit)
-                if outputs == ("body_velocity",):
+                if cone is not None:
+                    if not isinstance(state, ChannelState):
+                        raise TypeError(
+                            "cones are those of quadratic channels: the system's dissipation "
+                            f"state must be a ChannelState, got {type(state).__name__}"
+                        )
+                    parts = {"rates": np.ldexp(state.cone_rates(cone[block].T), e).T}
+                elif outputs == ("body_velocity",):
                     parts = {"body_velocity": np.ldexp(state.body_velocity(solver), e).T}
                 else:
                     minimum = state.minimize(solver)
@@ -214,6 +230,9 @@ class AbstractDissipativeLocomotor(AbstractLocomotor):
                         parts["pattern"] = (minimum.rates[channels] < 0).T
             except UndeterminedBodyVelocity as exc:
                 raise exc.shifted(start, n) from None
+            if n <= CHUNK:  # one block: its parts are the result
+                out = parts
+                break
             for name in outputs:
                 part = parts[name]
                 if name not in out:
@@ -226,6 +245,23 @@ class AbstractDissipativeLocomotor(AbstractLocomotor):
         return SolvedState(
             *self._solve(alpha, alpha_dot, solver, ("body_velocity", "rates", "power"))
         )
+
+    def cone_rates(self, alpha, alpha_dot, pattern):
+        """Channel rates on the cone of a drag pattern, ``shape=[..., K]``.
+
+        The rates of the quadratic whose direction-dependent channels use the coefficients
+        that ``pattern`` selects, self-consistent or not (see
+        :meth:`~finsler.dissipation.ChannelState.cone_rates`); equal to :meth:`solve`'s rates
+        wherever ``pattern`` is the drag pattern of the solution.
+
+        Parameters
+        ----------
+        alpha, alpha_dot : array_like, shape=[..., m]
+        pattern : DragPattern or array_like of bool, shape=[..., n_asym]
+            True where a direction-dependent channel runs backward; batch shapes broadcast.
+        """
+        pattern = as_pattern_array(pattern, self.direction_dependent.size)
+        return self._solve(alpha, alpha_dot, "auto", ("rates",), cone=pattern)[0]
 
     def body_velocity(self, alpha, alpha_dot, solver: str = "auto"):
         r"""Exact body velocity :math:`\xi^* = \arg\min_\xi D(\xi; \alpha, \dot\alpha)`.

@@ -51,7 +51,7 @@ def as_float_array(value, name: str, *, trailing: int | None = None, ndim_min: i
         )
     if trailing is not None and (arr.ndim == 0 or arr.shape[-1] != trailing):
         raise ValueError(f"{name} must have shape (..., {trailing}), got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise ValueError(f"{name} must be finite (no NaN or inf)")
     return arr
 
@@ -89,6 +89,8 @@ def broadcast_batch(*named_arrays):
     Returns the arrays broadcast to a common batch shape and that shape.
     """
     batches = [arr.shape[: arr.ndim - core] for _, arr, core in named_arrays]
+    if all(b == batches[0] for b in batches):  # nothing to broadcast
+        return [arr for _, arr, _ in named_arrays], batches[0]
     try:
         batch = np.broadcast_shapes(*batches)
     except ValueError:

@@ -22,6 +22,7 @@ from typing import final
 import numpy as np
 
 from finsler import AbstractDissipativeLocomotor, ChannelDissipation, ChannelState, se2
+from finsler.dissipation import ChannelCoefficients
 from finsler.validation import as_float_array
 
 from .drag import AbstractLinkDrag, ViscousDrag, link_channel_coefficients
@@ -120,6 +121,7 @@ class LinkChain(AbstractDissipativeLocomotor):
         set_field(self, "frame", frame)
         set_field(self, "_forward", forward)
         set_field(self, "_backward", backward)
+        set_field(self, "_coefficients", ChannelCoefficients(forward, backward))
         set_field(self, "_phi_map", phi_map)
         set_field(self, "_centre_map", centre_map)
 
@@ -265,11 +267,8 @@ class LinkChain(AbstractDissipativeLocomotor):
     def channel_state(self, alpha, alpha_dot) -> ChannelState:
         """Channels at flat states ``[n, m]``, built directly (no ``shape_map``)."""
         c, s, qx, qy = self._body_geometry(alpha)
-        return ChannelState(
-            self._body_map(c, s, qx, qy),
-            self._shape_rates(c, s, alpha_dot.T),
-            self._forward,
-            self._backward,
+        return ChannelState.from_coefficients(
+            self._body_map(c, s, qx, qy), self._shape_rates(c, s, alpha_dot.T), self._coefficients
         )
 
     def dissipation(self, alpha) -> ChannelDissipation:
@@ -281,8 +280,8 @@ class LinkChain(AbstractDissipativeLocomotor):
         m = self.shape_dim
         unit = np.eye(m)[:, :, None] * np.ones(c.shape[1:])  # [m (direction), m, n]
         shape_map = np.stack([self._shape_rates(c, s, e) for e in unit], axis=1)
-        return ChannelDissipation(
-            self._body_map(c, s, qx, qy), shape_map, self._forward, self._backward
+        return ChannelDissipation.from_coefficients(
+            self._body_map(c, s, qx, qy), shape_map, self._coefficients
         )
 
     # ------------------------------------------------------------------ link-level results
