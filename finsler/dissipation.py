@@ -48,6 +48,7 @@ contiguous per-component arrays.
 from __future__ import annotations
 
 import abc
+import itertools
 import warnings
 from dataclasses import dataclass
 from typing import final
@@ -132,14 +133,8 @@ class UndeterminedBodyVelocity(ValueError):
 
 def _undetermined(m_base, det):
     """Mask ``[N]`` of the states whose packed base normal matrix (determinant ``det``) is singular."""
-    with np.errstate(all="ignore"):
-        ratio = det / (m_base[0] * m_base[3] * m_base[5])
-    return ~(ratio > _SINGULAR_RATIO)
-
-
-def _dot(a, b):
-    """Column-wise dot product of batch-last vectors ``[3, N]``."""
-    return np.einsum("in,in->n", a, b)
+    # The Hadamard ratio test multiplied out: no division, and a zero diagonal is singular.
+    return ~(det > _SINGULAR_RATIO * (m_base[0] * m_base[3] * m_base[5]))
 
 
 def _asymmetric(forward, backward):
@@ -151,6 +146,66 @@ def _coefficients(forward, backward, rates):
     """Coefficient each channel uses at ``rates`` (``shape=[K, ...]``)."""
     fw = forward.reshape((-1,) + (1,) * (rates.ndim - 1))
     return np.where(rates >= 0, fw, backward.reshape(fw.shape))
+
+
+# "enumerate" solves the excess sets in groups (see _ExcessGroup). Up to this many states, all
+# 2^n sets form one group padded to size n: fewest numpy calls. Above it, the sets of each size
+# form their own groups (at most _GROUP_SETS sets each): no padding, least arithmetic and memory.
+_FEW_STATES = 32
+_GROUP_SETS = 16
+
+
+@dataclass(frozen=True, eq=False)
+class _ExcessGroup:
+    """Excess sets solved together, each padded to ``size`` slots.
+
+    Slot ``a`` of set ``p`` is channel ``slots[a][p]`` (an index among the asymmetric channels)
+    where ``real[a][p]``; a padding slot gets an identity row and a zero right-hand side, so its
+    excess force is 0. The constants are ``[C, 1]`` columns that broadcast over the states.
+    """
+
+    slots: tuple  # size arrays of int [C]
+    real: tuple  # size columns [C, 1] (1.0 real, 0.0 padding)
+    pair: tuple  # pair[a][b] = real[a] * real[b], b <= a
+    diag: tuple  # diag[a] = real[a] / delta + 1 - real[a]
+    sign: np.ndarray  # [n, C, 1]: side_j * (+1 in the set, -1 outside); consistent where <= 0
+    onehot: tuple  # size arrays [n, C]: 1 where slot a of set p is channel j (not padding)
+
+    @classmethod
+    def of(cls, sets, size, delta, side):
+        """The group of ``sets`` (tuples of asymmetric-channel indices), padded to ``size``."""
+        count = len(sets)
+        slots = np.zeros((size, count), dtype=int)
+        real = np.zeros((size, count))
+        member = np.zeros((side.size, count))
+        for p, excess in enumerate(sets):
+            slots[: len(excess), p], real[: len(excess), p] = excess, 1.0
+            member[list(excess), p] = 1.0
+        real = real[..., None]
+        inv_delta = 1.0 / delta[slots][..., None]
+        return cls(
+            tuple(slots),
+            tuple(real),
+            tuple(tuple(real[a] * real[b] for b in range(a + 1)) for a in range(size)),
+            tuple(real * inv_delta + 1.0 - real),
+            (side[:, None] * (2.0 * member - 1.0))[..., None],
+            tuple((np.arange(side.size)[:, None] == slots[a]) * real[a, :, 0] for a in range(size)),
+        )
+
+
+def _excess_groups(n, delta, side):
+    """``(all sets in one padded group, the sets grouped by size)`` of ``n`` asymmetric channels."""
+    if n == 0:
+        return (), ()
+    sets = [s for k in range(1, n + 1) for s in itertools.combinations(range(n), k)]
+    one = (_ExcessGroup.of(sets, n, delta, side),)
+    by_size = tuple(
+        _ExcessGroup.of(part[i : i + _GROUP_SETS], k, delta, side)
+        for k in range(1, n + 1)
+        for part in [list(itertools.combinations(range(n), k))]
+        for i in range(0, len(part), _GROUP_SETS)
+    )
+    return one, by_size
 
 
 @final
@@ -185,9 +240,6 @@ class ChannelCoefficients:
         forward, backward = arrays
         asym = _asymmetric(forward, backward)
         n = asym.size
-        # Excess sets J of "enumerate", one per column: e[j, p] = 1 where channel asym[j] is in
-        # the set of pattern p (p's bit j).
-        e = (np.arange(2**n)[None, :] >> np.arange(n)[:, None]) & 1
         delta = np.abs(backward - forward)[asym]
         # +1 where the excess is on the backward (r < 0) side, -1 where on the forward side.
         side = np.where(backward[asym] > forward[asym], 1.0, -1.0)
@@ -198,15 +250,8 @@ class ChannelCoefficients:
             "asym": asym,
             "delta": delta,
             "side": side,
-            # Schur system of each pattern, bordered to size n: S_J = E (1/Δ + H) E + (I - E)
-            # with E = diag(e) (rows outside J are identity rows, so g_J = 0 there).
-            "pattern_pair": (e[:, None, :] * e[None, :, :]).astype(float)[..., None],
-            "pattern_diag": (e / delta[:, None] + 1 - e)[..., None],
-            "pattern_rhs": e.astype(float)[..., None],
-            # A pattern is consistent where every side_j * r_j * (+1 in J, -1 outside) <= 0.
-            "pattern_sign": (side[:, None] * (2 * e - 1))[..., None],
-            "pattern_index": np.arange(2**n)[:, None],
         }
+        derived["excess_groups"] = _excess_groups(n, delta, side)
         for name, value in derived.items():
             object.__setattr__(self, name, value)
 
@@ -620,24 +665,52 @@ class _Problem:
 
     # ------------------------------------------------------------------ enumerate
     def enumerate(self):
-        """Solve all ``2^n`` excess sets at once (a leading pattern axis) and keep the consistent one."""
+        """Every excess set's Schur solve, group by group; keep the self-consistent set."""
         c = self.c
         if self.n_asym == 0:
             return -self.x_base
         ta = self.ta.transpose(1, 0, 2)  # [3, n, N]
         y = np.einsum("ijn,jkn->ikn", self.p_base, ta)  # P t_j, [3, n, N]
         # Rates of the asymmetric channels at the base solution, and H = T_a P T_aᵀ.
-        r0 = self.wa - (ta[0] * self.x_base[0] + ta[1] * self.x_base[1] + ta[2] * self.x_base[2])
+        r0 = self.wa - np.einsum("ikn,in->kn", ta, self.x_base)
         h = np.einsum("ijn,ikn->jkn", ta, y)
-        # Excess forces g of every pattern [P, N]: S_J g = E r0 (bordered Schur systems).
-        s = [[c.pattern_pair[i, j] * h[i, j] for j in range(i + 1)] for i in range(self.n_asym)]
-        for i in range(self.n_asym):
-            s[i][i] = s[i][i] + c.pattern_diag[i]
-        g = np.stack(spd_solve(s, list(c.pattern_rhs * r0[:, None])))  # [n, P, N]
-        r = r0[:, None] - np.einsum("jin,ipn->jpn", h, g)
-        viol = np.max(c.pattern_sign * r, axis=0)  # [P, N]: > 0 where inconsistent
-        chosen = np.argmin(viol, axis=0) == c.pattern_index  # one-hot [P, N]
-        return -(self.x_base + np.einsum("ijn,jpn,pn->in", y, g, chosen))
+        # The empty set first (the base solution: no excess forces), then the groups.
+        best_viol = np.max(-c.side[:, None] * r0, axis=0)
+        best_g = np.zeros_like(r0)
+        one, by_size = c.excess_groups
+        for group in one if r0.shape[1] <= _FEW_STATES else by_size:
+            viol, g = self._excess_group(group, r0, h)
+            better = viol < best_viol
+            best_viol = np.where(better, viol, best_viol)
+            best_g = np.where(better, g, best_g)
+        return -(self.x_base + np.einsum("ijn,jn->in", y, best_g))
+
+    @staticmethod
+    def _excess_group(group, r0, h):
+        r"""Least violation ``[N]`` among a group's sets, and that set's excess forces ``[n, N]``.
+
+        Excess forces of set ``J``: :math:`(\Delta_J^{-1} + H_{JJ}) g_J = r^0_J`. Sets of equal
+        least violation are averaged: both are self-consistent (to rounding), so their
+        solutions agree to rounding.
+        """
+        slots = group.slots
+        s = [
+            [group.pair[a][b] * h[slots[a], slots[b]] for b in range(a + 1)]
+            for a in range(len(slots))
+        ]
+        for a in range(len(slots)):
+            s[a][a] = s[a][a] + group.diag[a]
+        g = spd_solve(s, [real * r0[slot] for real, slot in zip(group.real, slots, strict=True)])
+        r = r0[:, None] - sum(h[:, slot] * ga for slot, ga in zip(slots, g, strict=True))
+        viol = np.max(group.sign * r, axis=0)  # [C, N]: > 0 where inconsistent
+        least = np.min(viol, axis=0)
+        chosen = viol == least
+        chosen = chosen / np.sum(chosen, axis=0)
+        forces = sum(
+            np.einsum("jc,cn->jn", onehot, ga * chosen)
+            for onehot, ga in zip(group.onehot, g, strict=True)
+        )
+        return least, forces
 
     # ------------------------------------------------------------------ newton
     def _newton_set(self):

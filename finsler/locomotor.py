@@ -204,7 +204,7 @@ class AbstractDissipativeLocomotor(AbstractLocomotor):
         out = {}
         for start in range(0, max(n, 1), CHUNK):
             block = slice(start, start + CHUNK)
-            e = np.frexp(np.max(np.abs(alpha_dot[block]), axis=1, initial=0.0))[1]
+            e = np.frexp(np.abs(alpha_dot[block]).max(axis=1, initial=0.0))[1]
             unit = np.ldexp(alpha_dot[block], -e[:, None])
             try:
                 state = self.channel_state(alpha[block], unit)
