@@ -126,8 +126,8 @@ def _locate(sw, lo, hi, pattern, t_tol, value_tol):
     the bracket is the switch. Returns the times and a bool array marking brackets where no
     channel changes sign.
     """
-    f_lo = _signed(sw.on_cone(lo, pattern), pattern)
-    f_hi = _signed(sw.on_cone(hi, pattern), pattern)
+    ends = np.concatenate([pattern, pattern])
+    f_lo, f_hi = np.split(_signed(sw.on_cone(np.concatenate([lo, hi]), ends), ends), 2)
     crossing = (f_lo > 0) & (f_hi < 0)
     bad = ~np.any(crossing, axis=1)
     pair, chan = np.nonzero(crossing)  # one root search per (bracket, channel)

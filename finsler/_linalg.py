@@ -13,6 +13,7 @@ import numpy as np
 __all__ = [
     "SYM_FULL",
     "SYM_INDEX",
+    "add_all",
     "spd_solve",
     "sym_adjugate",
     "sym_inverse",
@@ -29,14 +30,7 @@ SYM_FULL.setflags(write=False)
 
 def sym_matvec(m, x):
     """``M x`` for packed ``m`` ``(6, N)`` and ``x`` ``(3, N)``."""
-    a, b, c, d, e, f = m
-    return np.stack(
-        [
-            a * x[0] + b * x[1] + c * x[2],
-            b * x[0] + d * x[1] + e * x[2],
-            c * x[0] + e * x[1] + f * x[2],
-        ]
-    )
+    return np.einsum("ijn,jn->in", m[SYM_FULL], x)
 
 
 def sym_adjugate(m):
@@ -60,7 +54,17 @@ def sym_inverse(m):
 
 def sym_solve(m, rhs):
     """Solve ``M x = rhs`` for packed symmetric ``m`` ``(6, N)`` and ``rhs`` ``(3, N)``."""
-    return sym_matvec(sym_inverse(m), rhs)
+    adj, det = sym_adjugate(m)
+    return sym_matvec(adj, rhs) * (1.0 / det)
+
+
+def add_all(terms):
+    """Sum of a non-empty iterable of arrays (no leading ``0 +``: one numpy call fewer than ``sum``)."""
+    terms = iter(terms)
+    total = next(terms)
+    for term in terms:
+        total = total + term
+    return total
 
 
 def spd_solve(s, rhs):
@@ -80,15 +84,27 @@ def spd_solve(s, rhs):
     """
     size = len(rhs)
     low = [[None] * size for _ in range(size)]
+    inv = [None] * size  # 1 / low[j][j]
     for j in range(size):
-        diag = s[j][j] - sum(low[j][k] ** 2 for k in range(j))
-        low[j][j] = np.sqrt(diag)
+        diag = s[j][j]
+        for k in range(j):
+            diag = diag - low[j][k] * low[j][k]
+        inv[j] = 1.0 / np.sqrt(diag)
         for i in range(j + 1, size):
-            low[i][j] = (s[i][j] - sum(low[i][k] * low[j][k] for k in range(j))) / low[j][j]
+            off = s[i][j]
+            for k in range(j):
+                off = off - low[i][k] * low[j][k]
+            low[i][j] = off * inv[j]
     y = [None] * size
     for i in range(size):
-        y[i] = (rhs[i] - sum(low[i][k] * y[k] for k in range(i))) / low[i][i]
+        v = rhs[i]
+        for k in range(i):
+            v = v - low[i][k] * y[k]
+        y[i] = v * inv[i]
     x = [None] * size
     for i in reversed(range(size)):
-        x[i] = (y[i] - sum(low[k][i] * x[k] for k in range(i + 1, size))) / low[i][i]
+        v = y[i]
+        for k in range(i + 1, size):
+            v = v - low[k][i] * x[k]
+        x[i] = v * inv[i]
     return x

@@ -48,6 +48,7 @@ contiguous per-component arrays.
 from __future__ import annotations
 
 import abc
+import functools
 import itertools
 import warnings
 from dataclasses import dataclass
@@ -58,6 +59,7 @@ import numpy as np
 from ._linalg import (
     SYM_FULL,
     SYM_INDEX,
+    add_all,
     spd_solve,
     sym_adjugate,
     sym_inverse,
@@ -164,7 +166,7 @@ class _ExcessGroup:
     excess force is 0. The constants are ``[C, 1]`` columns that broadcast over the states.
     """
 
-    slots: tuple  # size arrays of int [C]
+    slots: tuple  # size arrays of int [C] (or [1], the same channel in every set)
     real: tuple  # size columns [C, 1] (1.0 real, 0.0 padding)
     pair: tuple  # pair[a][b] = real[a] * real[b], b <= a
     diag: tuple  # diag[a] = real[a] / delta + 1 - real[a]
@@ -172,8 +174,12 @@ class _ExcessGroup:
     onehot: tuple  # size arrays [n, C]: 1 where slot a of set p is channel j (not padding)
 
     @classmethod
-    def of(cls, sets, size, delta, side):
-        """The group of ``sets`` (tuples of asymmetric-channel indices), padded to ``size``."""
+    def of(cls, sets, size, delta, side, aligned=False):
+        """The group of ``sets`` (tuples of asymmetric-channel indices), padded to ``size``.
+
+        ``aligned`` (``size = n``): slot ``a`` is channel ``a`` in every set (index arrays of
+        length 1 that broadcast: no gathers), padding where the channel is not in the set.
+        """
         count = len(sets)
         slots = np.zeros((size, count), dtype=int)
         real = np.zeros((size, count))
@@ -181,6 +187,8 @@ class _ExcessGroup:
         for p, excess in enumerate(sets):
             slots[: len(excess), p], real[: len(excess), p] = excess, 1.0
             member[list(excess), p] = 1.0
+        if aligned:
+            slots, real = np.arange(size)[:, None], member
         real = real[..., None]
         inv_delta = 1.0 / delta[slots][..., None]
         return cls(
@@ -198,7 +206,7 @@ def _excess_groups(n, delta, side):
     if n == 0:
         return (), ()
     sets = [s for k in range(1, n + 1) for s in itertools.combinations(range(n), k)]
-    one = (_ExcessGroup.of(sets, n, delta, side),)
+    one = (_ExcessGroup.of(sets, n, delta, side, aligned=True),)
     by_size = tuple(
         _ExcessGroup.of(part[i : i + _GROUP_SETS], k, delta, side)
         for k in range(1, n + 1)
@@ -655,13 +663,21 @@ class _Problem:
         for q, (i, j) in enumerate(SYM_INDEX):
             np.einsum("kn,kn->n", ct[:, i], t[:, j], out=self.m_base[q])
         self.b_base = np.einsum("kin,kn->in", ct, wr)
+        self.ta, self.wa = t[coefficients.asym], wr[coefficients.asym]
+
+    @functools.cached_property
+    def p_base(self):
+        """:math:`M_b^{-1}`, full ``[3, 3, N]``; raises where the base quadratic is singular."""
         adjugate, det = sym_adjugate(self.m_base)
         bad = _undetermined(self.m_base, det)
         if bad.any():
             raise UndeterminedBodyVelocity(np.flatnonzero(bad), bad.size)
-        self.p_base = (adjugate * (1.0 / det))[SYM_FULL]  # M_b^-1, full [3, 3, N]
-        self.x_base = np.einsum("ijn,jn->in", self.p_base, self.b_base)  # base solution: -x_base
-        self.ta, self.wa = t[coefficients.asym], wr[coefficients.asym]
+        return (adjugate * (1.0 / det))[SYM_FULL]
+
+    @functools.cached_property
+    def x_base(self):
+        """:math:`M_b^{-1} b_b` ``[3, N]``: the base solution is ``-x_base``."""
+        return np.einsum("ijn,jn->in", self.p_base, self.b_base)
 
     # ------------------------------------------------------------------ enumerate
     def enumerate(self):
@@ -675,7 +691,7 @@ class _Problem:
         r0 = self.wa - np.einsum("ikn,in->kn", ta, self.x_base)
         h = np.einsum("ijn,ikn->jkn", ta, y)
         # The empty set first (the base solution: no excess forces), then the groups.
-        best_viol = np.max(-c.side[:, None] * r0, axis=0)
+        best_viol = (c.side[:, None] * -r0).max(axis=0)
         best_g = np.zeros_like(r0)
         one, by_size = c.excess_groups
         for group in one if r0.shape[1] <= _FEW_STATES else by_size:
@@ -701,12 +717,12 @@ class _Problem:
         for a in range(len(slots)):
             s[a][a] = s[a][a] + group.diag[a]
         g = spd_solve(s, [real * r0[slot] for real, slot in zip(group.real, slots, strict=True)])
-        r = r0[:, None] - sum(h[:, slot] * ga for slot, ga in zip(slots, g, strict=True))
-        viol = np.max(group.sign * r, axis=0)  # [C, N]: > 0 where inconsistent
-        least = np.min(viol, axis=0)
+        r = r0[:, None] - add_all(h[:, slot] * ga for slot, ga in zip(slots, g, strict=True))
+        viol = (group.sign * r).max(axis=0)  # [C, N]: > 0 where inconsistent
+        least = viol.min(axis=0)
         chosen = viol == least
-        chosen = chosen / np.sum(chosen, axis=0)
-        forces = sum(
+        chosen = chosen / chosen.sum(axis=0)
+        forces = add_all(
             np.einsum("jc,cn->jn", onehot, ga * chosen)
             for onehot, ga in zip(group.onehot, g, strict=True)
         )
@@ -720,7 +736,11 @@ class _Problem:
         )
 
     def on_pattern(self, backward):
-        """Solution of the quadratic of a drag pattern (bool ``[n_asym, N]``, True: backward)."""
+        """Solution of the quadratic of a drag pattern (bool ``[n_asym, N]``, True: backward).
+
+        Not checked for singularity (the cone's normal matrix is at least the base one, which
+        the solvers check).
+        """
         if self.n_asym == 0:
             return -self.x_base
         # A channel is in excess where it runs on its larger side: backward where side > 0.
