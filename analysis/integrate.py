@@ -406,6 +406,19 @@ def _evaluate(system, sw, gait, t0, h):
     return times, xi.reshape(s, 3, 3), power.reshape(s, 3), values
 
 
+def _evaluate_levels(system, sw, gait, edges, counts, period):
+    """Steps and :func:`_evaluate` of each step count in ``counts``, solved in one call.
+
+    Returns a list of ``(t0, h, seg, times, xi, power, values)``, one per count.
+    """
+    steps = [_steps(edges, n, period) for n in counts]
+    t0, h = (np.concatenate([part[i] for part in steps]) for i in range(2))
+    times, xi, power, values = _evaluate(system, sw, gait, t0, h)
+    ends = np.cumsum([part[0].size for part in steps])[:-1]  # in steps; values are per node
+    pieces = [np.split(a, ends) for a in (times, xi, power)] + [np.split(values, 3 * ends)]
+    return [(*part, *level) for part, level in zip(steps, zip(*pieces, strict=True), strict=True)]
+
+
 def _error_estimate(diff, previous_diff):
     """Error of the finer of two runs whose results differ by ``diff``.
 
@@ -472,9 +485,13 @@ def solve_gait(
         seg_of_edge = np.clip(np.searchsorted(segs.edges, edges[:-1], side="right") - 1, 0, None)
         n_total = 16
         previous = previous_diff = None
+        levels = []  # evaluated step counts not yet used
         while True:
-            t0, h, seg = _steps(edges, n_total, period)
-            times, xi, power, values = _evaluate(system, sw, gait, t0, h)
+            if not levels:
+                # The first three step counts are nearly always needed: one batched call.
+                counts = [n_total, 2 * n_total, 4 * n_total] if previous is None else [n_total]
+                levels = _evaluate_levels(system, sw, gait, edges, counts, period)
+            t0, h, seg, times, xi, power, values = levels.pop(0)
             scale_sw = np.max(np.abs(values), axis=0, initial=0.0) if values.size else None
             wrong = _misplaced(segs, seg_of_edge[seg], values, scale_sw)
             if wrong.size:
