@@ -33,7 +33,10 @@ have value and slope 0 at :math:`r=0`), so low-Reynolds force balance
     obey :math:`(I + H\Delta_J) r = r^0` with :math:`H = T_a P T_a^\top` and
     :math:`r^0` the rates of the base solution; for each of the :math:`2^n` excess sets
     ``J`` this is an :math:`|J|\times|J|` positive-definite solve (Schur complement), and
-    the self-consistent set is kept. Best for few asymmetric channels.
+    the self-consistent set is kept. The sets are solved in groups, each group in one batch
+    of numpy calls: for a few states all sets together (padded to size ``n``, fewest calls),
+    for many the sets of each size (no padding, least arithmetic). Best for few asymmetric
+    channels.
 ``"newton"``
     semismooth Newton with an Armijo line search on ``D``, started at the base solution:
     each step is the exact solve of the current pattern, and it stops when that solve is
@@ -73,6 +76,7 @@ __all__ = [
     "SOLVERS",
     "AbstractDissipation",
     "AbstractDissipationState",
+    "ChannelCoefficients",
     "ChannelDissipation",
     "ChannelState",
     "DissipationMinimum",
@@ -414,7 +418,8 @@ class ChannelState(AbstractDissipationState):
     r"""The channels at a flat batch of states: body map and the rates due to shape change.
 
     This is all the minimiser needs; :meth:`ChannelDissipation.at` builds it, and a
-    locomotor may build it directly (without the full ``shape_map``) for speed.
+    locomotor may build it directly (without the full ``shape_map``) for speed, with
+    :meth:`from_coefficients` to skip re-validating its coefficients.
 
     Parameters
     ----------
