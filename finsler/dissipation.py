@@ -156,9 +156,12 @@ def _coefficients(forward, backward, rates):
 
 # "enumerate" solves the excess sets in groups (see _ExcessGroup). Up to this many states, all
 # 2^n sets form one group padded to size n: fewest numpy calls. Above it, the sets of each size
-# form their own groups (at most _GROUP_SETS sets each): no padding, least arithmetic and memory.
+# form their own groups of at most _GROUP_SETS sets: no padding, least arithmetic, and a
+# group's [n, sets, N] temporaries stay in cache for a block of finsler.locomotor.CHUNK states
+# (2 was fastest for chains of 2 to 8 scaled links, benchmarks/bench_core.py; 16 took up to
+# twice as long for 6 or more).
 _FEW_STATES = 32
-_GROUP_SETS = 16
+_GROUP_SETS = 2
 
 
 @dataclass(frozen=True, eq=False)
