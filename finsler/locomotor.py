@@ -25,7 +25,6 @@ import numpy as np
 
 from .connection import PiecewiseConnection
 from .dissipation import (
-    SOLVERS,
     AbstractDissipation,
     AbstractDissipationState,
     ChannelState,
@@ -33,7 +32,7 @@ from .dissipation import (
 )
 from .metric import PowerMetric
 from .pattern import as_pattern_array
-from .validation import as_float_array, broadcast_batch, check_choice
+from .validation import as_float_array, broadcast_batch
 
 __all__ = ["AbstractDissipativeLocomotor", "AbstractLocomotor", "SolvedState", "check_locomotor"]
 
@@ -183,6 +182,7 @@ class AbstractDissipativeLocomotor(AbstractLocomotor):
         chain are hundreds of MB), and the body velocity alone skips the rates entirely;
         ``"pattern"`` is ``rates[channels] < 0``, kept per block. With ``cone`` (a validated
         bool drag pattern ``[..., n_asym]``) the output is ``"rates"`` on that pattern's cone.
+        ``solver`` is validated once, by the first block's state (its contract).
 
         Each state is solved at its shape velocity scaled by a power of two to a largest
         component in ``[0.5, 1)`` and scaled back (homogeneity): power-of-two scaling is
@@ -194,7 +194,6 @@ class AbstractDissipativeLocomotor(AbstractLocomotor):
             (alpha, alpha_dot, cone), batch = broadcast_batch(
                 ("alpha", alpha, 1), ("alpha_dot", alpha_dot, 1), ("pattern", cone, 1)
             )
-        check_choice(solver, "solver", SOLVERS)
         m = self.shape_dim
         alpha, alpha_dot = alpha.reshape(-1, m), alpha_dot.reshape(-1, m)
         n = alpha.shape[0]
@@ -226,7 +225,8 @@ class AbstractDissipativeLocomotor(AbstractLocomotor):
                             "power": np.ldexp(minimum.power, degree * e),
                         }
                     if channels is not None:
-                        _check_channels(channels, minimum.rates.shape[0])
+                        if start == 0:  # K is known once a block is solved; checked once
+                            _check_channels(channels, minimum.rates.shape[0])
                         parts["pattern"] = (minimum.rates[channels] < 0).T
             except UndeterminedBodyVelocity as exc:
                 raise exc.shifted(start, n) from None
