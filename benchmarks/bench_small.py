@@ -7,9 +7,10 @@ commit, e.g. made by ``git worktree add /tmp/speed_base <commit>``) the workers 
 trees alternate, ``R`` rounds each, and the best time of each figure over the rounds is
 reported side by side. Within one worker every call is interleaved with its reference:
 
-* one state of ``scaled_two_link`` / ``scaled_three_link`` against a plain-Python exact solver
-  written here (link geometry with :mod:`math`, every one of the ``2^N`` drag patterns solved
-  by Cramer's rule, the self-consistent one kept), and one state of an eight-link scaled chain
+* one state of ``scaled_two_link`` against a plain-Python exact solver written out for two
+  links, and of ``scaled_three_link`` against a general plain-Python one (link geometry with
+  :mod:`math`, every one of the ``2^N`` drag patterns solved by Cramer's rule, the
+  self-consistent one kept), and one state of an eight-link scaled chain
   against a per-state numpy solver (the same geometry, an active-set iteration on
   ``np.linalg.solve``); both references are checked against the system's result;
 * ``np.linalg.solve`` on one 3×3 system, for scale;
@@ -124,6 +125,52 @@ def plain_exact(params, alpha, alpha_dot):
     raise RuntimeError("no consistent pattern")
 
 
+def plain_two_link(params, alpha, alpha_dot):
+    """Plain-Python exact solver of a two-link com-mean chain, written out for two links.
+
+    The chain's three channels per link in closed form, the 3×3 normal equations of each of
+    the 4 drag patterns by Cramer's rule, the self-consistent one kept.
+    """
+    (l0, l1), forward, backward, lateral = params
+    (a,), (ad,) = alpha, alpha_dot
+    w0, w1 = l0 / (l0 + l1), l1 / (l0 + l1)
+    p0, p1, t0, t1 = -w1 * a, w0 * a, -w1 * ad, w0 * ad  # link angles and their rates
+    c0, s0, c1, s1 = math.cos(p0), math.sin(p0), math.cos(p1), math.sin(p1)
+    # Head centre minus tail centre, and its rate due to shape change.
+    dx, dy = l0 / 2 * c0 + l1 / 2 * c1, l0 / 2 * s0 + l1 / 2 * s1
+    vx = -l0 / 2 * t0 * s0 - l1 / 2 * t1 * s1
+    vy = l0 / 2 * t0 * c0 + l1 / 2 * t1 * c1
+    links = []
+    for c, s, qx, qy, ux, uy, length, turn in (
+        (c0, s0, -w1 * dx, -w1 * dy, -w1 * vx, -w1 * vy, l0, t0),
+        (c1, s1, w0 * dx, w0 * dy, w0 * vx, w0 * vy, l1, t1),
+    ):
+        rot = lateral * length**3 / 12
+        links.append(
+            (
+                ((c, s, qx * s - qy * c), c * ux + s * uy),
+                ((-s, c, qx * c + qy * s), c * uy - s * ux, length * lateral),
+                ((0.0, 0.0, 1.0), turn, rot),
+                (length * forward, length * backward),
+            )
+        )
+    for back0, back1 in ((False, False), (True, False), (False, True), (True, True)):
+        m = [[0.0] * 3 for _ in range(3)]
+        rhs = [0.0] * 3
+        for (lon, lat, rot, (cf, cb)), back in zip(links, (back0, back1), strict=True):
+            for t, w, ck in ((*lon, cb if back else cf), lat, rot):
+                for i in range(3):
+                    rhs[i] -= ck * t[i] * w
+                    for j in range(3):
+                        m[i][j] += ck * t[i] * t[j]
+        xi = solve3(m, rhs)
+        r0 = sum(t * x for t, x in zip(links[0][0][0], xi, strict=True)) + links[0][0][1]
+        r1 = sum(t * x for t, x in zip(links[1][0][0], xi, strict=True)) + links[1][0][1]
+        if (r0 < 0) == back0 and (r1 < 0) == back1:
+            return xi
+    raise RuntimeError("no consistent pattern")
+
+
 def numpy_exact(params, alpha, alpha_dot):
     """Per-state numpy solver: active-set iteration on the longitudinal signs."""
     rows, rates, coefficients = chain_channels(*params, alpha, alpha_dot)
@@ -150,7 +197,7 @@ def worker(repeat):
     out = {}
     eight = LinkChain(np.full(8, 1 / 8), ScaledDrag(1.0, 4.0, 2.0))
     cases = [
-        ("two", scaled_two_link(), [0.5, 0.5], plain_exact),
+        ("two", scaled_two_link(), [0.5, 0.5], plain_two_link),
         ("three", scaled_three_link(), [1 / 3] * 3, plain_exact),
         ("eight", eight, [1 / 8] * 8, numpy_exact),
     ]
