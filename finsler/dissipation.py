@@ -159,8 +159,9 @@ def _coefficients(forward, backward, rates):
 # form their own groups of at most _GROUP_SETS sets: no padding, least arithmetic, and a
 # group's [n, sets, N] temporaries stay in cache for a block of finsler.locomotor.CHUNK states
 # (2 was fastest for chains of 2 to 8 scaled links, benchmarks/bench_core.py; 16 took up to
-# twice as long for 6 or more).
-_FEW_STATES = 32
+# twice as long for 6 or more). The two break even at about 1024 states for two and three
+# scaled links (one group: 62 vs 90 µs at 32 states, 174 vs 175 at 1024, 298 vs 261 at 2048).
+_FEW_STATES = 1024
 _GROUP_SETS = 2
 
 

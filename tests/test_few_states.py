@@ -53,14 +53,15 @@ def test_few_and_many_states_agree_with_newton(name):
     # The padded single group (<= _FEW_STATES) and the by-size groups against Newton.
     system = SYSTEMS[name]
     rng = np.random.default_rng(3)
-    alpha, alpha_dot = rng.uniform(-2, 2, (500, system.shape_dim)), rng.normal(size=(500, 1))
-    alpha_dot = np.broadcast_to(alpha_dot, alpha.shape) * rng.uniform(0.5, 2, alpha.shape)
+    n = _FEW_STATES + 500
+    alpha = rng.uniform(-2, 2, (n, system.shape_dim))
+    alpha_dot = rng.normal(size=(n, system.shape_dim))
     newton = system.body_velocity(alpha, alpha_dot, "newton")
     many = system.body_velocity(alpha, alpha_dot, "enumerate")
     few = np.concatenate(
         [
             system.body_velocity(alpha[i : i + 10], alpha_dot[i : i + 10], "enumerate")
-            for i in range(0, 500, 10)
+            for i in range(0, n, 10)
         ]
     )
     np.testing.assert_allclose(many, newton, rtol=0, atol=1e-14)
