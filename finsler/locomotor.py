@@ -25,6 +25,7 @@ import numpy as np
 
 from .connection import PiecewiseConnection
 from .dissipation import (
+    SOLVERS,
     AbstractDissipation,
     AbstractDissipationState,
     ChannelState,
@@ -32,7 +33,7 @@ from .dissipation import (
 )
 from .metric import PowerMetric
 from .pattern import as_pattern_array
-from .validation import as_float_array, broadcast_batch
+from .validation import as_float_array, broadcast_batch, check_choice
 
 __all__ = ["AbstractDissipativeLocomotor", "AbstractLocomotor", "SolvedState", "check_locomotor"]
 
@@ -182,7 +183,6 @@ class AbstractDissipativeLocomotor(AbstractLocomotor):
         chain are hundreds of MB), and the body velocity alone skips the rates entirely;
         ``"pattern"`` is ``rates[channels] < 0``, kept per block. With ``cone`` (a validated
         bool drag pattern ``[..., n_asym]``) the output is ``"rates"`` on that pattern's cone.
-        ``solver`` is validated once, by the first block's state (its contract).
 
         Each state is solved at its shape velocity scaled by a power of two to a largest
         component in ``[0.5, 1)`` and scaled back (homogeneity): power-of-two scaling is
@@ -190,6 +190,7 @@ class AbstractDissipativeLocomotor(AbstractLocomotor):
         of the float range no longer underflow or overflow inside the solver.
         """
         alpha, alpha_dot, batch = self.check_state(alpha, alpha_dot)
+        check_choice(solver, "solver", SOLVERS)
         if cone is not None:
             (alpha, alpha_dot, cone), batch = broadcast_batch(
                 ("alpha", alpha, 1), ("alpha_dot", alpha_dot, 1), ("pattern", cone, 1)
