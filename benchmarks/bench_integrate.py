@@ -27,9 +27,10 @@ def count_states(system, gait):
         return counted
 
     # Instance-level wrappers, set past the frozen dataclass: solve gives the exact solutions
-    # (samples, quadrature nodes), dissipation the cone rates (switch location).
-    object.__setattr__(system, "solve", wrap(system.solve))
-    object.__setattr__(system, "dissipation", wrap(system.dissipation))
+    # (samples, quadrature nodes), cone_rates the rates on a cone (switch location).
+    for name in ("solve", "cone_rates", "dissipation"):
+        if hasattr(system, name):  # (an older checkout has no cone_rates)
+            object.__setattr__(system, name, wrap(getattr(system, name)))
     net_displacement(system, gait, rtol=1e-10)
     return counts
 
