@@ -277,6 +277,22 @@ class ChannelCoefficients:
         return self.forward.size
 
 
+def _set_coefficients(obj, coefficients: ChannelCoefficients):
+    """Set a frozen channel object's ``forward``, ``backward`` and their validated constants."""
+    object.__setattr__(obj, "forward", coefficients.forward)
+    object.__setattr__(obj, "backward", coefficients.backward)
+    object.__setattr__(obj, "_coefficients", coefficients)
+
+
+def _unchecked(cls, coefficients: ChannelCoefficients, **maps):
+    """An instance of the frozen ``cls`` with ``maps`` taken as they are (no ``__post_init__``)."""
+    obj = object.__new__(cls)
+    for name, value in maps.items():
+        object.__setattr__(obj, name, value)
+    _set_coefficients(obj, coefficients)
+    return obj
+
+
 def _check_coefficients(forward, backward, n_channels) -> ChannelCoefficients:
     """Validated coefficients of ``n_channels`` channels (the public constructors' check)."""
     coefficients = ChannelCoefficients(forward, backward)
@@ -448,12 +464,7 @@ class ChannelState(AbstractDissipationState):
             raise ValueError(
                 f"shape_rates must have shape {(t.shape[0], t.shape[2])}, got {w.shape}"
             )
-        self._set_coefficients(_check_coefficients(self.forward, self.backward, t.shape[0]))
-
-    def _set_coefficients(self, coefficients):
-        object.__setattr__(self, "forward", coefficients.forward)
-        object.__setattr__(self, "backward", coefficients.backward)
-        object.__setattr__(self, "_coefficients", coefficients)
+        _set_coefficients(self, _check_coefficients(self.forward, self.backward, t.shape[0]))
 
     @classmethod
     def from_coefficients(cls, body_map, shape_rates, coefficients: ChannelCoefficients):
@@ -463,11 +474,7 @@ class ChannelState(AbstractDissipationState):
         arrays, taken as they are: only ``coefficients`` was validated (once, when it was
         built), and nothing is validated here.
         """
-        state = object.__new__(cls)
-        object.__setattr__(state, "body_map", body_map)
-        object.__setattr__(state, "shape_rates", shape_rates)
-        state._set_coefficients(coefficients)
-        return state
+        return _unchecked(cls, coefficients, body_map=body_map, shape_rates=shape_rates)
 
     def body_velocity(self, solver: str = "auto"):
         r"""Exact minimiser :math:`\xi^*`, ``shape=[3, N]``.
@@ -540,21 +547,12 @@ class ChannelDissipation(AbstractDissipation):
             raise ValueError(
                 f"shape_map must have shape [K, m, ...] matching body_map {t.shape}, got {w.shape}"
             )
-        coefficients = _check_coefficients(self.forward, self.backward, t.shape[0])
-        object.__setattr__(self, "forward", coefficients.forward)
-        object.__setattr__(self, "backward", coefficients.backward)
-        object.__setattr__(self, "_coefficients", coefficients)
+        _set_coefficients(self, _check_coefficients(self.forward, self.backward, t.shape[0]))
 
     @classmethod
     def from_coefficients(cls, body_map, shape_map, coefficients: ChannelCoefficients):
         """A dissipation of already validated coefficients; the maps are taken as they are."""
-        dissipation = object.__new__(cls)
-        for name, value in (("body_map", body_map), ("shape_map", shape_map)):
-            object.__setattr__(dissipation, name, value)
-        object.__setattr__(dissipation, "forward", coefficients.forward)
-        object.__setattr__(dissipation, "backward", coefficients.backward)
-        object.__setattr__(dissipation, "_coefficients", coefficients)
-        return dissipation
+        return _unchecked(cls, coefficients, body_map=body_map, shape_map=shape_map)
 
     @property
     def homogeneity(self) -> int:
@@ -664,7 +662,7 @@ class _Problem:
     """One flat batch of minimisations, split into a base quadratic and asymmetric excesses."""
 
     def __init__(self, t, wr, coefficients: ChannelCoefficients):
-        self.t, self.wr, self.c = t, wr, coefficients
+        self.wr, self.c = wr, coefficients
         self.n_asym = coefficients.asym.size
         # Base normal equations M_b xi + b_b = 0 of every channel at its smaller coefficient.
         ct = t * coefficients.low[:, None, None]
