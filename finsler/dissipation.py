@@ -161,8 +161,13 @@ def _coefficients(forward, backward, rates):
 # (2 was fastest for chains of 2 to 8 scaled links, benchmarks/bench_core.py; 16 took up to
 # twice as long for 6 or more). The two break even at about 1024 states for two and three
 # scaled links (one group: 62 vs 90 µs at 32 states, 174 vs 175 at 1024, 298 vs 261 at 2048).
+# The one group also needs sets x states <= _ONE_GROUP_SIZE (bounded temporaries for many
+# asymmetric channels); the groups by size are kept with the coefficients up to
+# _KEPT_SETS sets and made afresh per solve beyond (2^n of them: memory, not time, bounds n).
 _FEW_STATES = 1024
+_ONE_GROUP_SIZE = 2**13
 _GROUP_SETS = 2
+_KEPT_SETS = 2**10
 
 
 @dataclass(frozen=True, eq=False)
@@ -209,19 +214,12 @@ class _ExcessGroup:
         )
 
 
-def _excess_groups(n, delta, side):
-    """``(all sets in one padded group, the sets grouped by size)`` of ``n`` asymmetric channels."""
-    if n == 0:
-        return (), ()
-    sets = [s for k in range(1, n + 1) for s in itertools.combinations(range(n), k)]
-    one = (_ExcessGroup.of(sets, n, delta, side, aligned=True),)
-    by_size = tuple(
-        _ExcessGroup.of(part[i : i + _GROUP_SETS], k, delta, side)
-        for k in range(1, n + 1)
-        for part in [list(itertools.combinations(range(n), k))]
-        for i in range(0, len(part), _GROUP_SETS)
-    )
-    return one, by_size
+def _groups_by_size(n, delta, side):
+    """The excess sets of ``n`` asymmetric channels by size, at most ``_GROUP_SETS`` a group."""
+    for k in range(1, n + 1):
+        sets = itertools.combinations(range(n), k)
+        while part := list(itertools.islice(sets, _GROUP_SETS)):
+            yield _ExcessGroup.of(part, k, delta, side)
 
 
 @final
@@ -255,7 +253,6 @@ class ChannelCoefficients:
             c.setflags(write=False)
         forward, backward = arrays
         asym = _asymmetric(forward, backward)
-        n = asym.size
         delta = np.abs(backward - forward)[asym]
         # +1 where the excess is on the backward (r < 0) side, -1 where on the forward side.
         side = np.where(backward[asym] > forward[asym], 1.0, -1.0)
@@ -267,9 +264,27 @@ class ChannelCoefficients:
             "delta": delta,
             "side": side,
         }
-        derived["excess_groups"] = _excess_groups(n, delta, side)
         for name, value in derived.items():
             object.__setattr__(self, name, value)
+
+    def excess_groups(self, n_states: int):
+        """The groups of excess sets in which "enumerate" solves ``n_states`` states."""
+        n = self.asym.size
+        if n_states <= _FEW_STATES and (2**n - 1) * n_states <= _ONE_GROUP_SIZE:
+            return self._one_group
+        if 2**n - 1 <= _KEPT_SETS:
+            return self._by_size
+        return _groups_by_size(n, self.delta, self.side)
+
+    @functools.cached_property
+    def _one_group(self):
+        n = self.asym.size
+        sets = [s for k in range(1, n + 1) for s in itertools.combinations(range(n), k)]
+        return (_ExcessGroup.of(sets, n, self.delta, self.side, aligned=True),)
+
+    @functools.cached_property
+    def _by_size(self):
+        return tuple(_groups_by_size(self.asym.size, self.delta, self.side))
 
     @property
     def n_channels(self) -> int:
@@ -700,8 +715,7 @@ class _Problem:
         # The empty set first (the base solution: no excess forces), then the groups.
         best_viol = (c.side[:, None] * -r0).max(axis=0)
         best_g = np.zeros_like(r0)
-        one, by_size = c.excess_groups
-        for group in one if r0.shape[1] <= _FEW_STATES else by_size:
+        for group in c.excess_groups(r0.shape[1]):
             viol, g = self._excess_group(group, r0, h)
             better = viol < best_viol
             best_viol = np.where(better, viol, best_viol)

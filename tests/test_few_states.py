@@ -132,3 +132,25 @@ def test_chain_states_share_the_chain_coefficients():
     state = system.channel_state(np.zeros((2, 2)), np.ones((2, 2)))
     assert state._coefficients is system._coefficients
     assert system.dissipation(np.zeros((2, 2)))._coefficients is system._coefficients
+
+
+def test_many_asymmetric_channels_build_no_tables():
+    # The excess-set groups are built on first use, not with the chain: 2^20 sets of a
+    # 20-link chain would take gigabytes; "auto" solves it by Newton.
+    chain = LinkChain(np.full(20, 0.05), ScaledDrag(1.0, 4.0, 2.0))
+    assert "_one_group" not in vars(chain._coefficients)
+    assert chain.body_velocity(np.zeros(19), np.ones(19)).shape == (3,)
+
+
+@pytest.mark.parametrize("n_states", [1, 40])
+def test_enumerate_beyond_the_kept_groups_agrees_with_newton(n_states):
+    # 11 links: 2047 excess sets, more than are kept; with 40 states not even one group fits.
+    chain = LinkChain(np.full(11, 1 / 11), ScaledDrag(1.0, 4.0, 2.0))
+    rng = np.random.default_rng(6)
+    alpha, alpha_dot = rng.uniform(-1, 1, (n_states, 10)), rng.normal(size=(n_states, 10))
+    np.testing.assert_allclose(
+        chain.body_velocity(alpha, alpha_dot, "enumerate"),
+        chain.body_velocity(alpha, alpha_dot, "newton"),
+        rtol=0,
+        atol=1e-14,
+    )
