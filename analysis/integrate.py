@@ -107,9 +107,7 @@ class _Switching:
         alpha, alpha_dot = self.gait.state(t)
         rates = np.zeros((t.size, 0))
         if self.asym.size:
-            a = self.system.connection.cone_map(alpha, pattern[:, : self.asym.size])
-            xi = np.einsum("nim,nm->in", a, alpha_dot)
-            rates = self.system.dissipation(alpha).rates(xi, alpha_dot.T).T
+            rates = self.system.cone_rates(alpha, alpha_dot, pattern[:, : self.asym.size])
         return self.from_solution(rates, alpha_dot)
 
 
@@ -128,8 +126,8 @@ def _locate(sw, lo, hi, pattern, t_tol, value_tol):
     the bracket is the switch. Returns the times and a bool array marking brackets where no
     channel changes sign.
     """
-    f_lo = _signed(sw.on_cone(lo, pattern), pattern)
-    f_hi = _signed(sw.on_cone(hi, pattern), pattern)
+    ends = np.concatenate([pattern, pattern])
+    f_lo, f_hi = np.split(_signed(sw.on_cone(np.concatenate([lo, hi]), ends), ends), 2)
     crossing = (f_lo > 0) & (f_hi < 0)
     bad = ~np.any(crossing, axis=1)
     pair, chan = np.nonzero(crossing)  # one root search per (bracket, channel)
@@ -229,6 +227,7 @@ def _segments(sw, gait, n_grid, extra_samples=()):
     delta = _PIN * period
     scale = None
     samples, values = np.zeros(0), np.zeros((0, sw.n))
+    located, located_from = np.zeros(0), np.zeros((0, sw.n), dtype=bool)  # switches so far
     fresh = np.unique(new_samples)
     for _ in range(_MAX_ROUNDS):
         # evaluate only the new samples; the sample set only grows
@@ -255,7 +254,24 @@ def _segments(sw, gait, n_grid, extra_samples=()):
             switches = np.zeros(0)
             break
         lo, hi = t[change], t[change + 1]
-        switches, bad = _locate(sw, lo, hi, p[change], t_tol, _ROUNDING * scale)
+        # A bracket around a switch located in an earlier round from the same left pattern
+        # (its pins) needs no new search: the search there gives that switch again.
+        switches, bad = np.full(lo.size, np.nan), np.zeros(lo.size, dtype=bool)
+        if located.size:
+            i = np.clip(np.searchsorted(located, lo), 0, located.size - 1)
+            again = (located[i] >= lo) & (located[i] <= hi)
+            again &= np.all(located_from[i] == p[change], axis=1)
+            switches[again] = located[i[again]]
+        new = np.isnan(switches)
+        if new.any():
+            switches[new], bad[new] = _locate(
+                sw, lo[new], hi[new], p[change][new], t_tol, _ROUNDING * scale
+            )
+            keep = new & ~bad
+            located = np.concatenate([located, switches[keep]])
+            located_from = np.concatenate([located_from, p[change][keep]])
+            order = np.argsort(located)
+            located, located_from = located[order], located_from[order]
         # Accept once every switch is pinned between samples within `delta` of it: another
         # switch hiding in (lo, hi) then shows up as a pattern change in the next round.
         tight = ~bad & (switches - lo <= 2 * delta) & (hi - switches <= 2 * delta)
@@ -390,6 +406,19 @@ def _evaluate(system, sw, gait, t0, h):
     return times, xi.reshape(s, 3, 3), power.reshape(s, 3), values
 
 
+def _evaluate_levels(system, sw, gait, edges, counts, period):
+    """Steps and :func:`_evaluate` of each step count in ``counts``, solved in one call.
+
+    Returns a list of ``(t0, h, seg, times, xi, power, values)``, one per count.
+    """
+    steps = [_steps(edges, n, period) for n in counts]
+    t0, h = (np.concatenate([part[i] for part in steps]) for i in range(2))
+    times, xi, power, values = _evaluate(system, sw, gait, t0, h)
+    ends = np.cumsum([part[0].size for part in steps])[:-1]  # in steps; values are per node
+    pieces = [np.split(a, ends) for a in (times, xi, power)] + [np.split(values, 3 * ends)]
+    return [(*part, *level) for part, level in zip(steps, zip(*pieces, strict=True), strict=True)]
+
+
 def _error_estimate(diff, previous_diff):
     """Error of the finer of two runs whose results differ by ``diff``.
 
@@ -456,9 +485,13 @@ def solve_gait(
         seg_of_edge = np.clip(np.searchsorted(segs.edges, edges[:-1], side="right") - 1, 0, None)
         n_total = 16
         previous = previous_diff = None
+        levels = []  # evaluated step counts not yet used
         while True:
-            t0, h, seg = _steps(edges, n_total, period)
-            times, xi, power, values = _evaluate(system, sw, gait, t0, h)
+            if not levels:
+                # The first three step counts are nearly always needed: one batched call.
+                counts = [n_total, 2 * n_total, 4 * n_total] if previous is None else [n_total]
+                levels = _evaluate_levels(system, sw, gait, edges, counts, period)
+            t0, h, seg, times, xi, power, values = levels.pop(0)
             scale_sw = np.max(np.abs(values), axis=0, initial=0.0) if values.size else None
             wrong = _misplaced(segs, seg_of_edge[seg], values, scale_sw)
             if wrong.size:

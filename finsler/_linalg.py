@@ -10,22 +10,36 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["SYM_INDEX", "spd_solve", "sym_inverse", "sym_matvec", "sym_solve"]
+__all__ = [
+    "SYM_FULL",
+    "SYM_INDEX",
+    "add_all",
+    "spd_solve",
+    "sym_adjugate",
+    "sym_inverse",
+    "sym_matvec",
+    "sym_solve",
+]
 
 # (row, col) of each packed entry of a symmetric 3×3 matrix.
 SYM_INDEX = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
+# Packed index of each entry (i, j): ``packed[SYM_FULL]`` is the full ``(3, 3, N)`` matrix.
+SYM_FULL = np.array([[0, 1, 2], [1, 3, 4], [2, 4, 5]])
+SYM_FULL.setflags(write=False)
 
 
 def sym_matvec(m, x):
     """``M x`` for packed ``m`` ``(6, N)`` and ``x`` ``(3, N)``."""
+    return np.einsum("ijn,jn->in", m[SYM_FULL], x)
+
+
+def sym_adjugate(m):
+    """Packed adjugate ``(6, N)`` and determinant ``(N,)`` of packed symmetric ``m`` ``(6, N)``."""
     a, b, c, d, e, f = m
-    return np.stack(
-        [
-            a * x[0] + b * x[1] + c * x[2],
-            b * x[0] + d * x[1] + e * x[2],
-            c * x[0] + e * x[1] + f * x[2],
-        ]
+    adj = np.stack(
+        [d * f - e * e, c * e - b * f, b * e - c * d, a * f - c * c, b * c - a * e, a * d - b * b]
     )
+    return adj, a * adj[0] + b * adj[1] + c * adj[2]
 
 
 def sym_inverse(m):
@@ -34,26 +48,23 @@ def sym_inverse(m):
     Exact up to rounding for the well-conditioned positive-definite matrices that drag
     produces.
     """
-    a, b, c, d, e, f = m
-    c00 = d * f - e * e
-    c01 = c * e - b * f
-    c02 = b * e - c * d
-    inv_det = 1.0 / (a * c00 + b * c01 + c * c02)
-    return np.stack(
-        [
-            c00 * inv_det,
-            c01 * inv_det,
-            c02 * inv_det,
-            (a * f - c * c) * inv_det,
-            (b * c - a * e) * inv_det,
-            (a * d - b * b) * inv_det,
-        ]
-    )
+    adj, det = sym_adjugate(m)
+    return adj * (1.0 / det)
 
 
 def sym_solve(m, rhs):
     """Solve ``M x = rhs`` for packed symmetric ``m`` ``(6, N)`` and ``rhs`` ``(3, N)``."""
-    return sym_matvec(sym_inverse(m), rhs)
+    adj, det = sym_adjugate(m)
+    return sym_matvec(adj, rhs) * (1.0 / det)
+
+
+def add_all(terms):
+    """Sum of a non-empty iterable of arrays (no leading ``0 +``: one numpy call fewer than ``sum``)."""
+    terms = iter(terms)
+    total = next(terms)
+    for term in terms:
+        total = total + term
+    return total
 
 
 def spd_solve(s, rhs):
@@ -73,15 +84,27 @@ def spd_solve(s, rhs):
     """
     size = len(rhs)
     low = [[None] * size for _ in range(size)]
+    inv = [None] * size  # 1 / low[j][j]
     for j in range(size):
-        diag = s[j][j] - sum(low[j][k] ** 2 for k in range(j))
-        low[j][j] = np.sqrt(diag)
+        diag = s[j][j]
+        for k in range(j):
+            diag = diag - low[j][k] * low[j][k]
+        inv[j] = 1.0 / np.sqrt(diag)
         for i in range(j + 1, size):
-            low[i][j] = (s[i][j] - sum(low[i][k] * low[j][k] for k in range(j))) / low[j][j]
+            off = s[i][j]
+            for k in range(j):
+                off = off - low[i][k] * low[j][k]
+            low[i][j] = off * inv[j]
     y = [None] * size
     for i in range(size):
-        y[i] = (rhs[i] - sum(low[i][k] * y[k] for k in range(i))) / low[i][i]
+        v = rhs[i]
+        for k in range(i):
+            v = v - low[i][k] * y[k]
+        y[i] = v * inv[i]
     x = [None] * size
     for i in reversed(range(size)):
-        x[i] = (y[i] - sum(low[k][i] * x[k] for k in range(i + 1, size))) / low[i][i]
+        v = y[i]
+        for k in range(i + 1, size):
+            v = v - low[k][i] * x[k]
+        x[i] = v * inv[i]
     return x

@@ -33,7 +33,10 @@ have value and slope 0 at :math:`r=0`), so low-Reynolds force balance
     obey :math:`(I + H\Delta_J) r = r^0` with :math:`H = T_a P T_a^\top` and
     :math:`r^0` the rates of the base solution; for each of the :math:`2^n` excess sets
     ``J`` this is an :math:`|J|\times|J|` positive-definite solve (Schur complement), and
-    the self-consistent set is kept. Best for few asymmetric channels.
+    the self-consistent set is kept. The sets are solved in groups, each group in one batch
+    of numpy calls: for a few states all sets together (padded to size ``n``, fewest calls),
+    for many the sets of each size (no padding, least arithmetic). Best for few asymmetric
+    channels.
 ``"newton"``
     semismooth Newton with an Armijo line search on ``D``, started at the base solution:
     each step is the exact solve of the current pattern, and it stops when that solve is
@@ -48,13 +51,24 @@ contiguous per-component arrays.
 from __future__ import annotations
 
 import abc
+import functools
+import itertools
 import warnings
 from dataclasses import dataclass
 from typing import final
 
 import numpy as np
 
-from ._linalg import SYM_INDEX, spd_solve, sym_inverse, sym_matvec, sym_solve
+from ._linalg import (
+    SYM_FULL,
+    SYM_INDEX,
+    add_all,
+    spd_solve,
+    sym_adjugate,
+    sym_inverse,
+    sym_matvec,
+    sym_solve,
+)
 from .pattern import DragPattern
 from .validation import as_float_array, check_choice
 
@@ -62,6 +76,7 @@ __all__ = [
     "SOLVERS",
     "AbstractDissipation",
     "AbstractDissipationState",
+    "ChannelCoefficients",
     "ChannelDissipation",
     "ChannelState",
     "DissipationMinimum",
@@ -122,30 +137,10 @@ class UndeterminedBodyVelocity(ValueError):
         return UndeterminedBodyVelocity(self.indices + offset, total, offset + self.total)
 
 
-def _undetermined(m_base):
-    """Mask ``[N]`` of the states whose packed base normal matrix is singular to rounding."""
-    a, b, c, d, e, f = m_base
-    with np.errstate(all="ignore"):
-        det = a * (d * f - e * e) + b * (c * e - b * f) + c * (b * e - c * d)
-        ratio = det / (a * d * f)
-    return ~(ratio > _SINGULAR_RATIO)
-
-
-def _check_coefficients(forward, backward, n_channels):
-    out = []
-    for name, c in (("forward", forward), ("backward", backward)):
-        c = as_float_array(c, name)
-        if c.shape != (n_channels,):
-            raise ValueError(f"{name} must have shape ({n_channels},), got {c.shape}")
-        if not np.all(np.isfinite(c)) or np.any(c <= 0):
-            raise ValueError(f"{name} coefficients must be finite and > 0")
-        out.append(c)
-    return out
-
-
-def _dot(a, b):
-    """Column-wise dot product of batch-last vectors ``[3, N]``."""
-    return np.einsum("in,in->n", a, b)
+def _undetermined(m_base, det):
+    """Mask ``[N]`` of the states whose packed base normal matrix (determinant ``det``) is singular."""
+    # The Hadamard ratio test multiplied out: no division, and a zero diagonal is singular.
+    return ~(det > _SINGULAR_RATIO * (m_base[0] * m_base[3] * m_base[5]))
 
 
 def _asymmetric(forward, backward):
@@ -157,6 +152,170 @@ def _coefficients(forward, backward, rates):
     """Coefficient each channel uses at ``rates`` (``shape=[K, ...]``)."""
     fw = forward.reshape((-1,) + (1,) * (rates.ndim - 1))
     return np.where(rates >= 0, fw, backward.reshape(fw.shape))
+
+
+# "enumerate" solves the excess sets in groups (see _ExcessGroup). Up to this many states, all
+# 2^n sets form one group padded to size n: fewest numpy calls. Above it, the sets of each size
+# form their own groups of at most _GROUP_SETS sets: no padding, least arithmetic, and a
+# group's [n, sets, N] temporaries stay in cache for a block of finsler.locomotor.CHUNK states
+# (2 was fastest for chains of 2 to 8 scaled links, benchmarks/bench_core.py; 16 took up to
+# twice as long for 6 or more). The two break even at about 1024 states for two and three
+# scaled links (one group: 62 vs 90 µs at 32 states, 174 vs 175 at 1024, 298 vs 261 at 2048).
+# The one group also needs sets x states <= _ONE_GROUP_SIZE (bounded temporaries for many
+# asymmetric channels); the groups by size are kept with the coefficients up to
+# _KEPT_SETS sets and made afresh per solve beyond (2^n of them: memory, not time, bounds n).
+_FEW_STATES = 1024
+_ONE_GROUP_SIZE = 2**13
+_GROUP_SETS = 2
+_KEPT_SETS = 2**10
+
+
+@dataclass(frozen=True, eq=False)
+class _ExcessGroup:
+    """Excess sets solved together, each padded to ``size`` slots.
+
+    Slot ``a`` of set ``p`` is channel ``slots[a][p]`` (an index among the asymmetric channels)
+    where ``real[a][p]``; a padding slot gets an identity row and a zero right-hand side, so its
+    excess force is 0. The constants are ``[C, 1]`` columns that broadcast over the states.
+    """
+
+    slots: tuple  # size arrays of int [C] (or [1], the same channel in every set)
+    real: tuple  # size columns [C, 1] (1.0 real, 0.0 padding)
+    pair: tuple  # pair[a][b] = real[a] * real[b], b <= a
+    diag: tuple  # diag[a] = real[a] / delta + 1 - real[a]
+    sign: np.ndarray  # [n, C, 1]: side_j * (+1 in the set, -1 outside); consistent where <= 0
+    onehot: tuple  # size arrays [n, C]: 1 where slot a of set p is channel j (not padding)
+
+    @classmethod
+    def of(cls, sets, size, delta, side, aligned=False):
+        """The group of ``sets`` (tuples of asymmetric-channel indices), padded to ``size``.
+
+        ``aligned`` (``size = n``): slot ``a`` is channel ``a`` in every set (index arrays of
+        length 1 that broadcast: no gathers), padding where the channel is not in the set.
+        """
+        count = len(sets)
+        slots = np.zeros((size, count), dtype=int)
+        real = np.zeros((size, count))
+        member = np.zeros((side.size, count))
+        for p, excess in enumerate(sets):
+            slots[: len(excess), p], real[: len(excess), p] = excess, 1.0
+            member[list(excess), p] = 1.0
+        if aligned:
+            slots, real = np.arange(size)[:, None], member
+        real = real[..., None]
+        inv_delta = 1.0 / delta[slots][..., None]
+        return cls(
+            tuple(slots),
+            tuple(real),
+            tuple(tuple(real[a] * real[b] for b in range(a + 1)) for a in range(size)),
+            tuple(real * inv_delta + 1.0 - real),
+            (side[:, None] * (2.0 * member - 1.0))[..., None],
+            tuple((np.arange(side.size)[:, None] == slots[a]) * real[a, :, 0] for a in range(size)),
+        )
+
+
+def _groups_by_size(n, delta, side):
+    """The excess sets of ``n`` asymmetric channels by size, at most ``_GROUP_SETS`` a group."""
+    for k in range(1, n + 1):
+        sets = itertools.combinations(range(n), k)
+        while part := list(itertools.islice(sets, _GROUP_SETS)):
+            yield _ExcessGroup.of(part, k, delta, side)
+
+
+@final
+@dataclass(frozen=True, eq=False)
+class ChannelCoefficients:
+    r"""Validated forward and backward coefficients of ``K`` channels, with the solver's constants.
+
+    Built once per system (e.g. by :class:`~systems.LinkChain`) and handed to
+    :meth:`ChannelState.from_coefficients`, so that a state built on a hot path does not
+    re-validate coefficients that cannot have changed.
+
+    Parameters
+    ----------
+    forward, backward : array_like, shape=[K]
+        :math:`c^\pm`, finite and ``> 0``.
+    """
+
+    forward: np.ndarray
+    backward: np.ndarray
+
+    def __post_init__(self):
+        arrays = [
+            as_float_array(c, name)
+            for name, c in (("forward", self.forward), ("backward", self.backward))
+        ]
+        for name, c in zip(("forward", "backward"), arrays, strict=True):
+            if c.shape != arrays[0].shape or c.ndim != 1:
+                raise ValueError(f"{name} must have shape (K,) like forward, got {c.shape}")
+            if np.any(c <= 0):
+                raise ValueError(f"{name} coefficients must be finite and > 0")
+            c.setflags(write=False)
+        forward, backward = arrays
+        asym = _asymmetric(forward, backward)
+        delta = np.abs(backward - forward)[asym]
+        # +1 where the excess is on the backward (r < 0) side, -1 where on the forward side.
+        side = np.where(backward[asym] > forward[asym], 1.0, -1.0)
+        derived = {
+            "forward": forward,
+            "backward": backward,
+            "low": np.minimum(forward, backward),
+            "asym": asym,
+            "delta": delta,
+            "side": side,
+        }
+        for name, value in derived.items():
+            object.__setattr__(self, name, value)
+
+    def excess_groups(self, n_states: int):
+        """The groups of excess sets in which "enumerate" solves ``n_states`` states."""
+        n = self.asym.size
+        if n_states <= _FEW_STATES and (2**n - 1) * n_states <= _ONE_GROUP_SIZE:
+            return self._one_group
+        if 2**n - 1 <= _KEPT_SETS:
+            return self._by_size
+        return _groups_by_size(n, self.delta, self.side)
+
+    @functools.cached_property
+    def _one_group(self):
+        n = self.asym.size
+        sets = [s for k in range(1, n + 1) for s in itertools.combinations(range(n), k)]
+        return (_ExcessGroup.of(sets, n, self.delta, self.side, aligned=True),)
+
+    @functools.cached_property
+    def _by_size(self):
+        return tuple(_groups_by_size(self.asym.size, self.delta, self.side))
+
+    @property
+    def n_channels(self) -> int:
+        """Number of channels ``K``."""
+        return self.forward.size
+
+
+def _set_coefficients(obj, coefficients: ChannelCoefficients):
+    """Set a frozen channel object's ``forward``, ``backward`` and their validated constants."""
+    object.__setattr__(obj, "forward", coefficients.forward)
+    object.__setattr__(obj, "backward", coefficients.backward)
+    object.__setattr__(obj, "_coefficients", coefficients)
+
+
+def _unchecked(cls, coefficients: ChannelCoefficients, **maps):
+    """An instance of the frozen ``cls`` with ``maps`` taken as they are (no ``__post_init__``)."""
+    obj = object.__new__(cls)
+    for name, value in maps.items():
+        object.__setattr__(obj, name, value)
+    _set_coefficients(obj, coefficients)
+    return obj
+
+
+def _check_coefficients(forward, backward, n_channels) -> ChannelCoefficients:
+    """Validated coefficients of ``n_channels`` channels (the public constructors' check)."""
+    coefficients = ChannelCoefficients(forward, backward)
+    for name in ("forward", "backward"):
+        size = getattr(coefficients, name).size
+        if size != n_channels:
+            raise ValueError(f"{name} must have shape ({n_channels},), got ({size},)")
+    return coefficients
 
 
 @dataclass(frozen=True)
@@ -294,7 +453,8 @@ class ChannelState(AbstractDissipationState):
     r"""The channels at a flat batch of states: body map and the rates due to shape change.
 
     This is all the minimiser needs; :meth:`ChannelDissipation.at` builds it, and a
-    locomotor may build it directly (without the full ``shape_map``) for speed.
+    locomotor may build it directly (without the full ``shape_map``) for speed, with
+    :meth:`from_coefficients` to skip re-validating its coefficients.
 
     Parameters
     ----------
@@ -319,9 +479,17 @@ class ChannelState(AbstractDissipationState):
             raise ValueError(
                 f"shape_rates must have shape {(t.shape[0], t.shape[2])}, got {w.shape}"
             )
-        cf, cb = _check_coefficients(self.forward, self.backward, t.shape[0])
-        object.__setattr__(self, "forward", cf)
-        object.__setattr__(self, "backward", cb)
+        _set_coefficients(self, _check_coefficients(self.forward, self.backward, t.shape[0]))
+
+    @classmethod
+    def from_coefficients(cls, body_map, shape_rates, coefficients: ChannelCoefficients):
+        """A state of already validated coefficients (a locomotor's hot path).
+
+        ``body_map`` ``[K, 3, N]`` and ``shape_rates`` ``[K, N]`` are the caller's float64
+        arrays, taken as they are: only ``coefficients`` was validated (once, when it was
+        built), and nothing is validated here.
+        """
+        return _unchecked(cls, coefficients, body_map=body_map, shape_rates=shape_rates)
 
     def body_velocity(self, solver: str = "auto"):
         r"""Exact minimiser :math:`\xi^*`, ``shape=[3, N]``.
@@ -332,7 +500,7 @@ class ChannelState(AbstractDissipationState):
             ``"auto"`` enumerates up to ``ENUMERATE_MAX`` asymmetric channels.
         """
         check_choice(solver, "solver", SOLVERS)
-        problem = _Problem(self.body_map, self.shape_rates, self.forward, self.backward)
+        problem = _Problem(self.body_map, self.shape_rates, self._coefficients)
         if solver == "auto":
             solver = "enumerate" if problem.n_asym <= ENUMERATE_MAX else "newton"
         return problem.enumerate() if solver == "enumerate" else problem.newton()
@@ -340,8 +508,28 @@ class ChannelState(AbstractDissipationState):
     def minimize(self, solver: str = "auto") -> DissipationMinimum:
         """Exact minimiser with its channel rates and coefficients."""
         xi = self.body_velocity(solver)
-        r = np.einsum("kin,in->kn", self.body_map, xi) + self.shape_rates
+        r = self._rates(xi)
         return DissipationMinimum(xi, r, _coefficients(self.forward, self.backward, r))
+
+    def _rates(self, xi):
+        """Channel rates ``[K, N]`` at body velocities ``xi`` ``[3, N]``."""
+        return np.einsum("kin,in->kn", self.body_map, xi) + self.shape_rates
+
+    def cone_rates(self, pattern):
+        r"""Channel rates ``[K, N]`` on the cone of a drag pattern (docs/math.md §3).
+
+        The minimiser of the quadratic whose direction-dependent channels use the coefficient
+        that ``pattern`` selects, whether or not the pattern is self-consistent there: a
+        smooth function of the state, whose signs tell where the cone ends.
+
+        Parameters
+        ----------
+        pattern : ndarray of bool, shape=[n_asym, N]
+            True where a direction-dependent channel (in the order of
+            :attr:`ChannelDissipation.asymmetric`) runs backward.
+        """
+        problem = _Problem(self.body_map, self.shape_rates, self._coefficients)
+        return self._rates(problem.on_pattern(pattern))
 
 
 @final
@@ -374,9 +562,12 @@ class ChannelDissipation(AbstractDissipation):
             raise ValueError(
                 f"shape_map must have shape [K, m, ...] matching body_map {t.shape}, got {w.shape}"
             )
-        cf, cb = _check_coefficients(self.forward, self.backward, t.shape[0])
-        object.__setattr__(self, "forward", cf)
-        object.__setattr__(self, "backward", cb)
+        _set_coefficients(self, _check_coefficients(self.forward, self.backward, t.shape[0]))
+
+    @classmethod
+    def from_coefficients(cls, body_map, shape_map, coefficients: ChannelCoefficients):
+        """A dissipation of already validated coefficients; the maps are taken as they are."""
+        return _unchecked(cls, coefficients, body_map=body_map, shape_map=shape_map)
 
     @property
     def homogeneity(self) -> int:
@@ -478,70 +669,111 @@ class ChannelDissipation(AbstractDissipation):
         """The channel state at batch-last shape velocities ``[m, ...]`` (flattened)."""
         t, w = self.flat_maps()
         ad = np.asarray(shape_velocity, dtype=float).reshape(self.shape_dim, t.shape[2])
-        return ChannelState(t, np.einsum("kan,an->kn", w, ad), self.forward, self.backward)
+        rates = np.einsum("kan,an->kn", w, ad)
+        return ChannelState.from_coefficients(t, rates, self._coefficients)
 
 
 class _Problem:
     """One flat batch of minimisations, split into a base quadratic and asymmetric excesses."""
 
-    def __init__(self, t, wr, forward, backward):
-        self.t, self.wr = t, wr
-        asym = _asymmetric(forward, backward)
-        self.n_asym = asym.size
-        low = np.minimum(forward, backward)
+    def __init__(self, t, wr, coefficients: ChannelCoefficients):
+        self.wr, self.c = wr, coefficients
+        self.n_asym = coefficients.asym.size
         # Base normal equations M_b xi + b_b = 0 of every channel at its smaller coefficient.
-        ct = t * low[:, None, None]
+        ct = t * coefficients.low[:, None, None]
         self.m_base = np.empty((6,) + t.shape[2:])
         for q, (i, j) in enumerate(SYM_INDEX):
             np.einsum("kn,kn->n", ct[:, i], t[:, j], out=self.m_base[q])
         self.b_base = np.einsum("kin,kn->in", ct, wr)
-        bad = _undetermined(self.m_base)
+        self.ta, self.wa = t[coefficients.asym], wr[coefficients.asym]
+
+    @functools.cached_property
+    def p_base(self):
+        """:math:`M_b^{-1}`, full ``[3, 3, N]``; raises where the base quadratic is singular."""
+        adjugate, det = sym_adjugate(self.m_base)
+        bad = _undetermined(self.m_base, det)
         if bad.any():
             raise UndeterminedBodyVelocity(np.flatnonzero(bad), bad.size)
-        self.p_base = sym_inverse(self.m_base)
-        self.x_base = sym_matvec(self.p_base, self.b_base)  # base solution is -x_base
-        self.ta, self.wa = t[asym], wr[asym]
-        self.delta = np.abs(backward - forward)[asym]
-        # +1 where the excess is on the backward (r < 0) side, -1 where on the forward side.
-        self.side = np.where(backward[asym] > forward[asym], 1.0, -1.0)
+        return (adjugate * (1.0 / det))[SYM_FULL]
+
+    @functools.cached_property
+    def x_base(self):
+        """:math:`M_b^{-1} b_b` ``[3, N]``: the base solution is ``-x_base``."""
+        return np.einsum("ijn,jn->in", self.p_base, self.b_base)
 
     # ------------------------------------------------------------------ enumerate
     def enumerate(self):
-        n_asym = self.n_asym
-        if n_asym == 0:
+        """Every excess set's Schur solve, group by group; keep the self-consistent set."""
+        c = self.c
+        if self.n_asym == 0:
             return -self.x_base
-        y = [sym_matvec(self.p_base, tj) for tj in self.ta]  # P t_j
+        ta = self.ta.transpose(1, 0, 2)  # [3, n, N]
+        y = np.einsum("ijn,jkn->ikn", self.p_base, ta)  # P t_j, [3, n, N]
         # Rates of the asymmetric channels at the base solution, and H = T_a P T_aᵀ.
-        r0 = [wj - _dot(tj, self.x_base) for tj, wj in zip(self.ta, self.wa, strict=True)]
-        h = [[None] * n_asym for _ in range(n_asym)]
-        for i in range(n_asym):
-            for j in range(i + 1):
-                h[i][j] = h[j][i] = _dot(self.ta[i], y[j])
-        best_viol = np.full(r0[0].shape, np.inf)
-        best_g = [np.zeros_like(r) for r in r0]
-        for code in range(2**n_asym):
-            excess = [j for j in range(n_asym) if (code >> j) & 1]
-            # Excess forces g_J: (diag(1/delta_J) + H_JJ) g_J = r0_J.
-            s = [
-                [h[i][j] + (1.0 / self.delta[i] if i == j else 0.0) for j in excess] for i in excess
-            ]
-            g = dict(zip(excess, spd_solve(s, [r0[i] for i in excess]), strict=True))
-            viol = 0.0
-            for j in range(n_asym):
-                r = r0[j] - sum(h[j][i] * gi for i, gi in g.items())
-                viol = np.maximum(viol, self.side[j] * r if j in g else -self.side[j] * r)
+        r0 = self.wa - np.einsum("ikn,in->kn", ta, self.x_base)
+        h = np.einsum("ijn,ikn->jkn", ta, y)
+        # The empty set first (the base solution: no excess forces), then the groups.
+        best_viol = (c.side[:, None] * -r0).max(axis=0)
+        best_g = np.zeros_like(r0)
+        for group in c.excess_groups(r0.shape[1]):
+            viol, g = self._excess_group(group, r0, h)
             better = viol < best_viol
             best_viol = np.where(better, viol, best_viol)
-            best_g = [np.where(better, g.get(j, 0.0), bj) for j, bj in enumerate(best_g)]
-        return -(self.x_base + sum(yj * gj for yj, gj in zip(y, best_g, strict=True)))
+            best_g = np.where(better, g, best_g)
+        return -(self.x_base + np.einsum("ijn,jn->in", y, best_g))
+
+    @staticmethod
+    def _excess_group(group, r0, h):
+        r"""Least violation ``[N]`` among a group's sets, and that set's excess forces ``[n, N]``.
+
+        Excess forces of set ``J``: :math:`(\Delta_J^{-1} + H_{JJ}) g_J = r^0_J`. Sets of equal
+        least violation are averaged: both are self-consistent (to rounding), so their
+        solutions agree to rounding.
+        """
+        slots = group.slots
+        s = [
+            [group.pair[a][b] * h[slots[a], slots[b]] for b in range(a + 1)]
+            for a in range(len(slots))
+        ]
+        for a in range(len(slots)):
+            s[a][a] = s[a][a] + group.diag[a]
+        g = spd_solve(s, [real * r0[slot] for real, slot in zip(group.real, slots, strict=True)])
+        r = r0[:, None] - add_all(h[:, slot] * ga for slot, ga in zip(slots, g, strict=True))
+        viol = (group.sign * r).max(axis=0)  # [C, N]: > 0 where inconsistent
+        least = viol.min(axis=0)
+        chosen = viol == least
+        chosen = chosen / chosen.sum(axis=0)
+        forces = add_all(
+            np.einsum("jc,cn->jn", onehot, ga * chosen)
+            for onehot, ga in zip(group.onehot, g, strict=True)
+        )
+        return least, forces
 
     # ------------------------------------------------------------------ newton
+    def _newton_set(self):
+        scale = np.max(np.abs(self.wr), axis=0, initial=0.0)
+        return _NewtonSet(
+            self.ta, self.wa, self.m_base, self.b_base, scale, self.c.delta, self.c.side
+        )
+
+    def on_pattern(self, backward):
+        """Solution of the quadratic of a drag pattern (bool ``[n_asym, N]``, True: backward).
+
+        Not checked for singularity (the cone's normal matrix is at least the base one, which
+        the solvers check).
+        """
+        if self.n_asym == 0:
+            return -self.x_base
+        # A channel is in excess where it runs on its larger side: backward where side > 0.
+        return -sym_solve(
+            *self._newton_set().pattern_system(backward == (self.c.side[:, None] > 0))
+        )
+
     def newton(self):
         xi = -self.x_base
         if self.n_asym == 0:
             return xi
-        scale = np.max(np.abs(self.wr), axis=0, initial=0.0)
-        sub = _NewtonSet(self.ta, self.wa, self.m_base, self.b_base, scale, self.delta, self.side)
+        sub = self._newton_set()
         out = np.empty_like(xi)
         active = np.arange(xi.shape[1])
         stuck = np.zeros(active.size, dtype=bool)
