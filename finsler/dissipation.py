@@ -93,8 +93,12 @@ ENUMERATE_MAX = 3
 # fraction of the state's rate scale (rounding at a switching surface, where both
 # neighbouring patterns give the same velocity).
 _CONSISTENCY_TOL = 1e-11
-# Looser bound used only where the line search can no longer decrease D in floating point.
+# Where the line search can no longer decrease D in floating point (several channels at zero
+# rate at once, e.g. the longitudinal channels of a straight chain), the channels whose rates
+# are within this fraction of the scale of zero are settled exactly: every sign of theirs is
+# solved and the self-consistent pattern kept (up to _SETTLE_MAX of them, 2^n solves).
 _STALLED_TOL = 1e-8
+_SETTLE_MAX = 12
 _NEWTON_MAX_ITER = 100
 # A base normal matrix whose Hadamard ratio det(M) / (M00 M11 M22) is below this is singular
 # to rounding: some body velocity dissipates (next to) nothing, so the minimiser is not unique.
@@ -785,9 +789,11 @@ class _Problem:
             # Self-consistent; or, where the iteration can no longer make progress in
             # floating point (ill-conditioned states, e.g. a chain folded flat onto
             # itself), consistent to a looser rounding bound.
-            done = (viol <= _CONSISTENCY_TOL * sub.scale) | (
-                stuck & (viol <= _STALLED_TOL * sub.scale)
-            )
+            consistent = viol <= _CONSISTENCY_TOL * sub.scale
+            settle = ~consistent & stuck & (viol <= _STALLED_TOL * sub.scale)
+            if settle.any():
+                xs[:, settle] = sub.settle(xs, excess, settle)
+            done = consistent | settle
             out[:, active[done]] = xs[:, done]
             keep = ~done
             if not keep.any():
@@ -849,6 +855,30 @@ class _NewtonSet:
         """Largest wrong-sign rate of an excess pattern at ``xi`` (0 when self-consistent)."""
         sr = self.side[:, None] * self.rates(xi)
         return np.max(np.maximum(np.where(excess, sr, -sr), 0.0), axis=0, initial=0.0)
+
+    def settle(self, xs, excess, states):
+        """Exact solutions ``[3, k]`` of the ``states`` (bool ``[n]``) where Newton stalled.
+
+        At ``xs`` the pattern is consistent only to :data:`_STALLED_TOL`: the channels whose
+        rates are that close to zero are ambiguous. Every excess set of those channels (the
+        others keep theirs) is solved, and the least inconsistent one kept: the exact
+        minimiser, as enumeration would find it. States with more than :data:`_SETTLE_MAX`
+        ambiguous channels keep ``xs``, consistent to :data:`_STALLED_TOL`.
+        """
+        rates = np.abs(self.rates(xs))
+        out = []
+        for j in np.flatnonzero(states):  # rare: only states where Newton stalled
+            ambiguous = np.flatnonzero(rates[:, j] <= _STALLED_TOL * self.scale[j])
+            if not 0 < ambiguous.size <= _SETTLE_MAX:
+                out.append(xs[:, j])
+                continue
+            codes = np.arange(2**ambiguous.size)
+            sets = np.repeat(excess[:, j : j + 1], codes.size, axis=1)
+            sets[ambiguous] = (codes[None, :] >> np.arange(ambiguous.size)[:, None]) & 1 == 1
+            each = self.take(np.full(codes.size, j))
+            x = -sym_solve(*each.pattern_system(sets))
+            out.append(x[:, np.argmin(each.violation(x, sets))])
+        return np.stack(out, axis=1)
 
     def value(self, xi):
         """``D(xi)`` up to a constant per state."""
