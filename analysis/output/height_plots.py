@@ -16,12 +16,29 @@ from analysis.height import HeightFunctions, fan_grid
 from finsler import FanGrid
 from finsler.validation import as_float_array
 
-from .plots import asymmetric_channels, pattern_label
+from .plots import asymmetric_channels, label_panels, pattern_label
 
-__all__ = ["MAX_MAP_BYTES", "FanMaps", "fan_maps", "plot_fan_maps", "plot_height_functions"]
+__all__ = [
+    "MAX_MAP_BYTES",
+    "NOISE",
+    "FanMaps",
+    "draw_map",
+    "fan_maps",
+    "plot_fan_maps",
+    "plot_height_functions",
+    "significant",
+]
 
 
 _COMPONENTS = ("x", "y", r"\theta")
+# (area density, line density) units per body component; lengths in the system's unit ℓ
+_UNITS = (
+    (r"$\ell$/rad$^2$", r"$\ell$/rad"),
+    (r"$\ell$/rad$^2$", r"$\ell$/rad"),
+    ("1/rad", "rad/rad"),
+)
+NOISE = 1e-12
+"""Values below this fraction of a figure's largest value are round-off and drawn as zero."""
 MAX_MAP_BYTES = 2**30
 """Largest fan maps :func:`fan_maps` computes (sector counts and pattern fractions, bytes)."""
 # Shapes whose exact fans are found per block: their walk's temporaries stay at a few MB.
@@ -33,9 +50,56 @@ def _uniform(axis):
     return axis.size > 1 and np.allclose(step, step[0], rtol=1e-9, atol=0) and step[0] > 0
 
 
-def _image(ax, hf_axes, values, title, cmap="RdBu_r", symmetric=True):
+def significant(values, scale):
+    """``values`` with the entries below :data:`NOISE` × ``scale`` in magnitude set to 0.
+
+    Parameters
+    ----------
+    values : array_like
+    scale : float
+        The largest magnitude the figure shows (of the same quantity, or of the quantities
+        drawn together); ``0`` means every value is noise.
+
+    Returns
+    -------
+    (ndarray, bool)
+        The cleaned values and whether any of them is non-zero.
+    """
+    values = np.asarray(values, dtype=float)
+    clean = np.where(np.abs(values) <= NOISE * float(scale), 0.0, values)
+    return clean, bool(np.any(clean != 0))
+
+
+def draw_map(ax, hf_axes, values, title, cmap="RdBu_r", symmetric=True, unit="", scale=None):
+    """Draw a map over the grid ``hf_axes`` on ``ax``: image, labelled axes and colourbar.
+
+    Values below :data:`NOISE` × ``scale`` (default: the map's own largest magnitude) are
+    drawn as 0; a map that is zero everywhere is drawn blank with a note saying so, and no
+    colourbar. ``unit`` labels the colourbar. Returns the image (``None`` when blank).
+    """
     a1, a2 = (np.asarray(a, dtype=float) for a in hf_axes)
-    vmax = float(np.max(np.abs(values))) if symmetric else None
+    values = np.asarray(values, dtype=float)
+    own = float(np.max(np.abs(values), initial=0.0))
+    values, nonzero = significant(values, own if scale is None else max(scale, own))
+    ax.set_xlabel(r"$\alpha_1$ (rad)")
+    ax.set_ylabel(r"$\alpha_2$ (rad)")
+    ax.set_title(title, fontsize=10)
+    ax.set_aspect("equal")
+    if not nonzero and symmetric:
+        ax.set_xlim(a1[0], a1[-1])
+        ax.set_ylim(a2[0], a2[-1])
+        ax.text(
+            0.5,
+            0.5,
+            f"zero everywhere\n(|value| < {NOISE:.0e} of the figure's largest)",
+            transform=ax.transAxes,
+            ha="center",
+            va="center",
+            color="0.3",
+            fontsize=9,
+        )
+        return None
+    vmax = float(np.max(np.abs(values)))
     kwargs = {"vmin": -vmax, "vmax": vmax} if symmetric and vmax > 0 else {}
     if _uniform(a1) and _uniform(a2):
         h1, h2 = 0.5 * (a1[1] - a1[0]), 0.5 * (a2[1] - a2[0])
@@ -45,11 +109,10 @@ def _image(ax, hf_axes, values, title, cmap="RdBu_r", symmetric=True):
         )
     else:
         im = ax.pcolormesh(a1, a2, values.T, shading="auto", cmap=cmap, **kwargs)
-    ax.set_xlabel(r"$\alpha_1$")
-    ax.set_ylabel(r"$\alpha_2$")
-    ax.set_title(title, fontsize=9)
-    ax.set_aspect("equal")
-    ax.figure.colorbar(im, ax=ax, shrink=0.8)
+    bar = ax.figure.colorbar(im, ax=ax, shrink=0.8)
+    if unit:
+        bar.set_label(unit)
+    return im
 
 
 def plot_height_functions(hf: HeightFunctions, component: int = 0, title: str = ""):
@@ -77,20 +140,44 @@ def plot_height_functions(hf: HeightFunctions, component: int = 0, title: str = 
     fig = Figure(figsize=(17, 4), layout="constrained")
     axes = fig.subplots(1, 4)
     axes_ = (hf.alpha1, hf.alpha2)
-    _image(axes[0], axes_, hf.curl[..., component], rf"curl $dL_{{{c}}}$ (area density)")
-    _image(axes[1], axes_, hf.total[..., component], rf"$DA_{{{c}}} = dL + [L_1, L_2]$")
-    _image(
+    area_unit, line_unit = _UNITS[component]
+    # One scale per kind of density: round-off of a quantity that vanishes (the line density
+    # of a reversible system) is compared with the size of its non-zero counterpart.
+    area = max(np.max(np.abs(hf.curl[..., component])), np.max(np.abs(hf.total[..., component])))
+    line = np.max(np.abs(hf.linear[..., component, :]))
+    draw_map(
+        axes[0],
+        axes_,
+        hf.curl[..., component],
+        rf"curl $dL_{{{c}}}$ (area density)",
+        unit=area_unit,
+        scale=area,
+    )
+    draw_map(
+        axes[1],
+        axes_,
+        hf.total[..., component],
+        rf"$DA_{{{c}}} = dL + [L_1, L_2]$",
+        unit=area_unit,
+        scale=area,
+    )
+    draw_map(
         axes[2],
         axes_,
         hf.mean_line_density[..., component],
         rf"mean line density $\bar N_{{{c}}}$",
+        unit=line_unit,
+        scale=line,
     )
-    _image(
+    draw_map(
         axes[3],
         axes_,
         np.max(hf.even[..., component], axis=-1),
-        rf"$\max_\phi E_{{{c}}}(\alpha, e_\phi)$",
+        rf"$\max_\phi E_{{{c}}}(\alpha, e_\phi)$ (even part)",
+        unit=line_unit,
+        scale=line,
     )
+    label_panels(axes)
     if title:
         fig.suptitle(title)
     return fig
@@ -200,20 +287,30 @@ def plot_fan_maps(fan, alpha1, alpha2, title: str = ""):
     axes = fig.subplots(rows, cols)
     axes = np.atleast_1d(axes).ravel()
     axes_ = (np.asarray(alpha1), np.asarray(alpha2))
-    _image(axes[0], axes_, maps.n_sectors, "number of sectors", cmap="viridis", symmetric=False)
+    draw_map(
+        axes[0],
+        axes_,
+        maps.n_sectors,
+        "number of sectors",
+        cmap="viridis",
+        symmetric=False,
+        unit="cones",
+    )
     for code in range(n_codes):
         bits = np.array([(code >> j) & 1 for j in range(n_asym)], dtype=bool)
         label = pattern_label(bits) if n_asym else "reversible (one pattern)"
-        _image(
+        draw_map(
             axes[code + 1],
             axes_,
             maps.fractions[..., code],
             f"{label}: fraction of directions",
             cmap="magma",
             symmetric=False,
+            unit="fraction of directions",
         )
     for ax in axes[n_pan:]:
         ax.set_visible(False)
+    label_panels(axes)
     if title:
         fig.suptitle(title)
     return fig

@@ -41,6 +41,7 @@ __all__ = [
     "body_pieces",
     "check_drawable",
     "check_segmented_body",
+    "label_panels",
     "pattern_label",
     "piece_lengths",
     "piece_pattern_columns",
@@ -132,6 +133,42 @@ def check_drawable(system, name: str = "system"):
             f"{type(system).__name__}"
         )
     return system
+
+
+def label_panels(axes, start: str = "a"):
+    """Put the letters ``(a)``, ``(b)``, … in the top-left corner of each visible axes.
+
+    Parameters
+    ----------
+    axes : iterable of matplotlib.axes.Axes
+        In reading order; hidden axes get no letter.
+    start : str
+        The first letter (continue a figure's lettering across sub-figures).
+
+    Returns
+    -------
+    list of str
+        The letters used, unique.
+    """
+    letters = []
+    code = ord(start)
+    for ax in axes:
+        if not ax.get_visible():
+            continue
+        letter = f"({chr(code)})"
+        ax.text(
+            -0.02,
+            1.02,
+            letter,
+            transform=ax.transAxes,
+            ha="right",
+            va="bottom",
+            fontsize=11,
+            fontweight="bold",
+        )
+        letters.append(letter)
+        code += 1
+    return letters
 
 
 def pattern_label(pattern) -> np.ndarray:
