@@ -41,6 +41,7 @@ _EXAMPLES = """\
 examples:
   finsler connection scaled_two_link --plot motility.png
   finsler connection scaled_three_link --at 0.5 -0.3 --plot fan.png
+  finsler height scaled_three_link --gait circle:1 --frame optimal --plot h.png
   finsler gait scaled_two_link --amplitude 1.0 --rrd run.rrd
   finsler gait my_swimmer.toml
   finsler optimize scaled_three_link --objective efficiency --joint-limit 1.5
@@ -62,8 +63,15 @@ def _error_line(exc) -> str:
 _MEMORY_BUDGET = 2e9
 # (a trajectory sample: ~8 kB of resident memory measured by /usr/bin/time at 20000 samples;
 # a --grid-plot cell ~0.3 kB, computed in blocks by fan_maps: 100 -> 109 MB from 20 to 180
-# points on scaled_three_link, so 1 kB leaves a margin for the figure's images)
-_BYTES_PER_CELL = {"--grid-plot": 1e3, "--mat": 2.5e3, "table": 200.0, "recording": 10e3}
+# points on scaled_three_link, so 1 kB leaves a margin for the figure's images; a view cell
+# holds full fans and 64 directions of densities, a few kB)
+_BYTES_PER_CELL = {
+    "view": 20e3,
+    "--grid-plot": 1e3,
+    "--mat": 2.5e3,
+    "table": 200.0,
+    "recording": 10e3,
+}
 _BYTES_PER_SWEEP_POINT = 2e3  # point, result and row (~0.8 kB measured) plus futures and CSV
 
 
@@ -216,7 +224,7 @@ def _cmd_connection(args):
     elif m == 2:
         _connection_fan(system, args)
         if args.grid_plot:
-            _fan_grid(system, axis, args.grid_plot)
+            _fan_grid(system, axis, args.grid_plot, args.system)
     else:
         raise UsageError(f"connection tables and plots need m = 1 or 2; this system has m={m}")
     return 0
@@ -275,16 +283,147 @@ def _connection_fan(system, args):
         _figure(args.plot, draw)
 
 
-def _fan_grid(system, axis, path):
+def _fan_grid(system, axis, path, name):
     from analysis.output.height_plots import fan_maps, plot_fan_maps
 
     maps = fan_maps(system, axis, axis)  # in blocks: memory is that of the maps themselves
     counts = maps.n_sectors
     print(f"cones per shape on the {axis.size}x{axis.size} grid: {counts.min()} to {counts.max()}")
-    fig = plot_fan_maps(maps, axis, axis, title=repr(system))
+    fig = plot_fan_maps(maps, axis, axis, title=f"{name}: the fan of cones over shape space")
     with atomic_path(path) as temp:
         fig.savefig(temp, dpi=110, format=path.suffix[1:])
     print(f"wrote {path}")
+
+
+# ---------------------------------------------------------------------- views
+_FRAMES = ("com-mean", "centered", "tail", "head", "optimal")
+
+
+def _view_setup(args):
+    """Output path, system (in ``--frame``) and grid axis of a shape-space view."""
+    from analysis.app.config import system_from_spec
+
+    _check_outputs(args, plot=_PLOT)
+    system = system_from_spec(args.system)
+    if system.shape_dim != 2:
+        raise UsageError(
+            f"{args.command} needs a system with two joints; this one has m={system.shape_dim}"
+        )
+    lo, hi = args.range
+    if not lo < hi:
+        raise UsageError(f"--range must have MIN < MAX, got {lo} {hi}")
+    if args.points < 3:
+        raise UsageError(f"--points must be >= 3, got {args.points}")
+    _check_memory(
+        float(args.points) ** 2,
+        _BYTES_PER_CELL["view"],
+        f"--points {args.points}",
+        "use --points <= {root}",
+    )
+    axis = np.linspace(lo, hi, args.points)
+    name = args.system
+    if args.frame == "optimal":
+        from analysis.coordinates import minimum_perturbation_frame
+
+        system = system.with_frame(minimum_perturbation_frame(system, axis, axis))
+        name += " (minimum-perturbation frame)"
+    elif args.frame is not None:
+        if not hasattr(system, "link_poses"):
+            raise UsageError(f"--frame {args.frame}: only link chains have named frames")
+        system = system.with_frame(args.frame)
+        name += f" ({args.frame} frame)"
+    return system, axis, name
+
+
+def _save_figure(fig, path):
+    with atomic_path(path) as temp:
+        fig.savefig(temp, dpi=130, format=path.suffix[1:])
+    print(f"wrote {path}")
+
+
+def _cmd_field(args):
+    from analysis.output.views import connection_field, plot_connection_field
+
+    system, axis, name = _view_setup(args)
+    pattern = None
+    if args.cone is not None:
+        from finsler import DragPattern
+
+        n_asym = system.direction_dependent.size
+        if n_asym == 0:
+            raise UsageError("--cone: this system has no direction-dependent drag (one cone)")
+        if len(args.cone) != n_asym or set(args.cone) - set("SR"):
+            raise UsageError(
+                f"--cone must be {n_asym} letters S (smooth) or R (rough), one per "
+                f"direction-dependent channel, got {args.cone!r}"
+            )
+        pattern = DragPattern(np.array([c == "R" for c in args.cone], dtype=bool))
+    field = connection_field(system, axis, axis, pattern)
+    _save_figure(plot_connection_field(field, name), args.plot)
+    return 0
+
+
+def _cmd_indicatrix(args):
+    from analysis.output.views import indicatrices, plot_indicatrices
+
+    system, axis, name = _view_setup(args)
+    balls = indicatrices(system, axis, axis)
+    print(f"largest asymmetry F(v)/F(-v) on the grid: {balls.asymmetry.max():.6g}")
+    _save_figure(plot_indicatrices(balls, name), args.plot)
+    return 0
+
+
+def _view_gait(spec, where):
+    """A 2-D gait from ``--gait``: a file's [gait] table, ``circle[:R]`` or ``sine:A1,A2[:P1,P2]``."""
+    from analysis.app.config import gait_from_spec
+
+    def numbers(text, what):
+        try:
+            values = [float(v) for v in text.split(",")]
+        except ValueError:
+            raise UsageError(f"{where} {spec}: {what} must be numbers, got {text!r}") from None
+        if not all(math.isfinite(v) for v in values):
+            raise UsageError(f"{where} {spec}: {what} must be finite, got {text!r}")
+        return values
+
+    if Path(spec).suffix in (".toml", ".json"):
+        table, label = _file_gait(spec)
+        if not table:
+            raise UsageError(f"{where} {spec}: the file has no [gait] table")
+        return gait_from_spec(table, 2, where=label)
+    kind, _, rest = spec.partition(":")
+    if kind == "circle":
+        radius = numbers(rest, "the radius")[0] if rest else 1.0
+        return gait_from_spec({"amplitude": radius, "phase": [0.0, np.pi / 2]}, 2, where=where)
+    if kind == "sine" and rest:
+        amplitude, _, phase = rest.partition(":")
+        table = {"amplitude": numbers(amplitude, "the amplitudes")}
+        if phase:
+            table["phase"] = numbers(phase, "the phases")
+        return gait_from_spec(table, 2, where=f"{where} {spec}")
+    raise UsageError(
+        f"{where} {spec}: give a .toml/.json file with a [gait] table, "
+        f"circle[:RADIUS] or sine:A1,A2[:P1,P2]"
+    )
+
+
+def _cmd_height(args):
+    from analysis.height import height_functions
+    from analysis.output.views import plot_heights
+
+    gaits = [(spec, _view_gait(spec, "--gait")) for spec in args.gait or []]
+    system, axis, name = _view_setup(args)
+    hf = height_functions(system, axis, axis)
+    components = tuple("xyt".index(c) for c in args.components)
+    fig = plot_heights(hf, gaits, components=components, title=f"{name}: height functions")
+    _save_figure(fig, args.plot)
+    return 0
+
+
+def _cmd_fan(args):
+    system, axis, name = _view_setup(args)
+    _fan_grid(system, axis, args.plot, name)
+    return 0
 
 
 # ---------------------------------------------------------------------- gait
@@ -582,6 +721,12 @@ def _cmd_sweep(args):
 
 
 # ---------------------------------------------------------------------- parser
+def _components(text):
+    if not text or set(text) - set("xyt") or len(set(text)) != len(text):
+        raise argparse.ArgumentTypeError(f"give distinct letters among x, y, t, got {text!r}")
+    return text
+
+
 def _add_system(p):
     p.add_argument(
         "system",
@@ -652,6 +797,62 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--grid-plot", help="two joints: write maps of the fan over the grid (PNG)")
     p.add_argument("--mat", help="export the grid to a sysplotter-style .mat file")
     p.set_defaults(run=_cmd_connection)
+
+    views = (
+        ("field", _cmd_field, "plot the connection as vector fields per body row (x, y, theta)"),
+        (
+            "indicatrix",
+            _cmd_indicatrix,
+            "plot the Finsler unit balls F(alpha, v) = 1 over shape space",
+        ),
+        ("height", _cmd_height, "plot the height functions dL and DA, with gaits drawn over them"),
+        ("fan", _cmd_fan, "plot maps of the fan of cones over shape space"),
+    )
+    for command, run, text in views:
+        p = sub.add_parser(command, help=text, description=text + " (two-joint systems).")
+        _add_system(p)
+        p.add_argument("--plot", required=True, help="the figure to write (PNG, PDF, SVG)")
+        p.add_argument(
+            "--range",
+            type=float,
+            nargs=2,
+            default=(-1.5, 1.5),
+            metavar=("MIN", "MAX"),
+            help="shape range of both joints, rad (default -1.5 1.5)",
+        )
+        p.add_argument(
+            "--points",
+            type=int,
+            default=25 if command != "indicatrix" else 7,
+            help="grid points per joint",
+        )
+        p.add_argument(
+            "--frame",
+            choices=_FRAMES,
+            help="body frame (link chains; optimal: minimum-perturbation)",
+        )
+        p.set_defaults(run=run)
+        if command == "field":
+            p.add_argument(
+                "--cone",
+                metavar="PATTERN",
+                help="draw the linear map of this cone (e.g. RS: channel 1 rough) "
+                "instead of the first harmonic L",
+            )
+        if command == "height":
+            p.add_argument(
+                "--gait",
+                action="append",
+                metavar="GAIT",
+                help="a gait to draw (repeatable): a .toml/.json file with [gait], "
+                "circle[:RADIUS] or sine:A1,A2[:P1,P2]",
+            )
+            p.add_argument(
+                "--components",
+                default="xyt",
+                type=_components,
+                help="body components, e.g. xt (default xyt)",
+            )
 
     p = sub.add_parser(
         "gait",

@@ -287,11 +287,13 @@ def plot_fan_maps(fan, alpha1, alpha2, title: str = ""):
     axes = fig.subplots(rows, cols)
     axes = np.atleast_1d(axes).ravel()
     axes_ = (np.asarray(alpha1), np.asarray(alpha2))
+    lo, hi = int(maps.n_sectors.min()), int(maps.n_sectors.max())
+    counts = f"{lo} everywhere" if lo == hi else f"{lo} to {hi}"
     draw_map(
         axes[0],
         axes_,
         maps.n_sectors,
-        "number of sectors",
+        f"number of sectors ({counts})",
         cmap="viridis",
         symmetric=False,
         unit="cones",

@@ -94,13 +94,16 @@ class ConnectionField:
     field : ndarray, shape=[n1, n2, 3, 2]
         Row ``k`` at a shape is the arrow ``field[i, j, k]`` (components along α₁, α₂).
     what : str
-        What the field is (``"A"``, ``"L (first harmonic)"`` or ``"A_s on the cone RS"``).
+        What the field is (``"A"``, ``"L (first harmonic of A)"`` or ``"A_s on the cone RS"``).
+    symbol : str
+        Its symbol in mathtext (``"A"``, ``"L"``, ``"A^{s}"``).
     """
 
     alpha1: np.ndarray
     alpha2: np.ndarray
     field: np.ndarray
     what: str
+    symbol: str
 
 
 def connection_field(system, alpha1, alpha2, pattern=None) -> ConnectionField:
@@ -128,12 +131,12 @@ def connection_field(system, alpha1, alpha2, pattern=None) -> ConnectionField:
     if pattern is None:
         field = first_harmonic(system.connection.fan_grid(mesh))
         reversible = system.direction_dependent.size == 0
-        what = "A" if reversible else "L (first harmonic of A)"
+        what, symbol = ("A", "A") if reversible else ("L (first harmonic of A)", "L")
     else:
         field = system.connection.cone_map(mesh, pattern)
         label = DragPattern(pattern).label
-        what = f"A_s on the cone {label}"
-    return ConnectionField(a1, a2, np.asarray(field), what)
+        what, symbol = f"A_s on the cone {label}", "A^{s}"
+    return ConnectionField(a1, a2, np.asarray(field), what, symbol)
 
 
 def plot_connection_field(field: ConnectionField, title: str = "", n_arrows: int = 15):
@@ -167,8 +170,8 @@ def plot_connection_field(field: ConnectionField, title: str = "", n_arrows: int
         length = np.hypot(u, w)
         name = ROW_NAMES[k]
         ax.set_title(
-            rf"row ${name}$: $({field.what.split()[0]}_{{{name}1}}, "
-            rf"{field.what.split()[0]}_{{{name}2}})$",
+            rf"row ${name}$: $({field.symbol}_{{{name}1}}, "
+            rf"{field.symbol}_{{{name}2}})$",
             fontsize=10,
         )
         ax.set_xlabel(r"$\alpha_1$ (rad)")
