@@ -1,0 +1,295 @@
+"""The shape-space views (analysis.output.views) and their ``finsler`` subcommands.
+
+References: the indicatrix against the exact cone tensors G_s of ``PowerMetric.cone_tensor``
+(a closed form from the channel maps, not the solver that ``norm`` uses) and against the
+defining equation F = 1; the fields against ``system.body_velocity`` (reversible: A e_j;
+a cone: A_s v for v inside it) and against a brute-force quadrature of the first harmonic;
+the noise rule against its definition; panel letters by reading the figure's texts back.
+"""
+
+import re
+
+import matplotlib
+import matplotlib.image
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+matplotlib.use("Agg")
+
+from analysis.app.cli import main  # noqa: E402
+from analysis.gaits import SineGait  # noqa: E402
+from analysis.height import height_functions  # noqa: E402
+from analysis.output.height_plots import (  # noqa: E402
+    NOISE,
+    draw_map,
+    fan_maps,
+    plot_fan_maps,
+    plot_height_functions,
+)
+from analysis.output.views import (  # noqa: E402
+    ConnectionField,
+    connection_field,
+    indicatrices,
+    indicatrix,
+    plot_connection_field,
+    plot_heights,
+    plot_indicatrices,
+)
+from systems import purcell, scaled_three_link  # noqa: E402
+
+AXIS = np.linspace(-1.2, 1.2, 5)
+SHAPES = np.array([[0.0, 0.0], [0.7, -0.4], [-1.1, 0.9]])
+
+
+def letters(fig):
+    """The panel letters ``(a)``, ``(b)``, … among the figure's texts."""
+    texts = [t.get_text() for ax in fig.axes for t in ax.texts]
+    return [t for t in texts if re.fullmatch(r"\([a-z]\)", t)]
+
+
+def blank_notes(fig):
+    return [ax for ax in fig.axes if any("zero everywhere" in t.get_text() for t in ax.texts)]
+
+
+# ---------------------------------------------------------------------- indicatrix
+@pytest.mark.parametrize("make", [purcell, scaled_three_link])
+def test_indicatrix_points_have_unit_norm(make):
+    system = make()
+    v = indicatrix(system, SHAPES, 90)
+    f = system.metric.norm(SHAPES[:, None, :], v)
+    np.testing.assert_allclose(f, 1.0, rtol=0, atol=1e-12)
+
+
+def test_reversible_indicatrix_is_the_ellipse_of_the_cone_tensor():
+    system = purcell()
+    v = indicatrix(system, SHAPES, 90)
+    g = system.metric.cone_tensor(SHAPES, np.zeros(0, dtype=bool))  # the one cone
+    quad = np.einsum("nki,nij,nkj->nk", v, g, v)
+    np.testing.assert_allclose(quad, 1.0, rtol=0, atol=1e-12)
+
+
+def test_scaled_indicatrix_is_piecewise_the_cone_ellipses():
+    """In each cone of the fan, v(phi) lies on the ellipse v^T G_s v = 1 of that cone."""
+    system = scaled_three_link()
+    n = 360
+    phi = 2 * np.pi * np.arange(n) / n
+    for alpha in SHAPES:
+        v = indicatrix(system, alpha, n)
+        fan = system.connection.fan(alpha)
+        checked = 0
+        for s in fan.sectors:
+            inside = ((phi - s.start) % (2 * np.pi)) < (s.stop - s.start)
+            g = system.metric.cone_tensor(alpha, s.pattern)
+            quad = np.einsum("ki,ij,kj->k", v[inside], g, v[inside])
+            np.testing.assert_allclose(quad, 1.0, rtol=0, atol=1e-10)
+            checked += inside.sum()
+        assert checked == n
+    # and the ball is not centrally symmetric: F(v) != F(-v) somewhere
+    assert indicatrices(system, AXIS, AXIS, 36).asymmetry.max() > 1.01
+
+
+def test_asymmetry_matches_the_metric():
+    system = scaled_three_link()
+    balls = indicatrices(system, AXIS, AXIS, 72)
+    mesh = np.stack(np.meshgrid(AXIS, AXIS, indexing="ij"), axis=-1)
+    np.testing.assert_allclose(balls.asymmetry, system.metric.asymmetry(mesh, 72), rtol=1e-12)
+    np.testing.assert_allclose(indicatrices(purcell(), AXIS, AXIS, 36).asymmetry, 1.0, atol=1e-12)
+
+
+def test_indicatrix_bad_input():
+    with pytest.raises(ValueError, match="n_directions must be even"):
+        indicatrices(purcell(), AXIS, AXIS, 35)
+    with pytest.raises(ValueError, match="alpha1"):
+        indicatrices(purcell(), [1.0, 0.0], AXIS)
+
+
+# ---------------------------------------------------------------------- fields
+def test_reversible_field_is_the_connection():
+    system = purcell()
+    field = connection_field(system, AXIS, AXIS)
+    mesh = np.stack(np.meshgrid(AXIS, AXIS, indexing="ij"), axis=-1)
+    for j, e in enumerate(np.eye(2)):
+        np.testing.assert_allclose(
+            field.field[..., j], system.body_velocity(mesh, e), rtol=0, atol=1e-12
+        )
+    assert field.what == "A"
+
+
+def test_scaled_field_is_the_first_harmonic_by_quadrature():
+    """L = (1/pi) int A(e_phi) e_phi^T dphi, brute force with 20000 directions (midpoint rule)."""
+    system = scaled_three_link()
+    field = connection_field(system, AXIS[:3], AXIS[1:4])
+    n = 20000
+    phi = 2 * np.pi * (np.arange(n) + 0.5) / n
+    e = np.stack([np.cos(phi), np.sin(phi)], axis=-1)
+    mesh = np.stack(np.meshgrid(AXIS[:3], AXIS[1:4], indexing="ij"), axis=-1)
+    xi = system.body_velocity(mesh[:, :, None, :], e)  # [3, 3, n, 3]
+    brute = np.einsum("...nk,nj->...kj", xi, e) * (2 * np.pi / n) / np.pi
+    np.testing.assert_allclose(field.field, brute, rtol=0, atol=1e-6)
+
+
+def test_cone_field_is_the_connection_inside_the_cone():
+    system = scaled_three_link()
+    alpha = SHAPES[1]
+    for s in system.connection.fan(alpha).sectors:
+        field = connection_field(
+            system, [alpha[0], alpha[0] + 1], [alpha[1], alpha[1] + 1], s.pattern
+        )
+        mid = 0.5 * (s.start + s.stop)
+        v = np.array([np.cos(mid), np.sin(mid)])
+        np.testing.assert_allclose(
+            field.field[0, 0] @ v, system.body_velocity(alpha, v), rtol=0, atol=1e-12
+        )
+
+
+def test_field_figure_blanks_round_off_and_says_so():
+    """A row of 1e-18 next to O(1) rows is noise: blank panel with a note, no arrows."""
+    values = np.zeros((4, 4, 3, 2))
+    values[..., 0, :] = 1.0
+    values[..., 1, :] = 1e-18
+    values[..., 2, 0] = 0.5
+    field = ConnectionField(AXIS[:4], AXIS[:4], values, "A", "A")
+    fig = plot_connection_field(field)
+    panels = fig.axes[:3] if len(fig.axes) == 3 else [a for a in fig.axes if a.get_xlabel()]
+    assert blank_notes(fig) == [panels[1]]
+    assert not panels[1].collections and len(panels[0].collections) == 1
+    assert sorted(letters(fig)) == ["(a)", "(b)", "(c)"]
+
+
+def test_draw_map_noise_rule():
+    from matplotlib.figure import Figure
+
+    ax = Figure().subplots()
+    assert draw_map(ax, (AXIS, AXIS), np.full((5, 5), 1e-18), "t", scale=1.0) is None
+    assert blank_notes(ax.figure) == [ax]
+    ax = Figure().subplots()
+    values = np.full((5, 5), 0.5 * NOISE)
+    values[0, 0] = 1.0
+    image = draw_map(ax, (AXIS, AXIS), values, "t")
+    data = image.get_array()
+    assert data[0, 0] == 1.0 and np.count_nonzero(data) == 1  # sub-NOISE values drawn as 0
+
+
+# ---------------------------------------------------------------------- heights
+def test_heights_figure_draws_the_gaits_and_unique_letters():
+    hf = height_functions(scaled_three_link(), AXIS, AXIS, n_directions=8)
+    circle = SineGait([1.0, 1.0], phase=[0.0, np.pi / 2])
+    fig = plot_heights(hf, [("circle", circle)], components=(0, 2))
+    panels = [ax for ax in fig.axes if ax.get_xlabel() == r"$\alpha_1$ (rad)"]
+    assert len(panels) == 4
+    t = np.linspace(0.0, circle.period, 400)
+    for ax in panels:
+        (line,) = ax.get_lines()
+        np.testing.assert_allclose(np.c_[line.get_xdata(), line.get_ydata()], circle(t))
+    found = letters(fig)
+    assert len(found) == 4 and len(set(found)) == 4
+
+
+def test_reversible_height_figure_blanks_the_vanishing_line_densities():
+    """Purcell's connection is linear: N = A - L tau = 0 and E = 0 up to round-off."""
+    hf = height_functions(purcell(), AXIS, AXIS, n_directions=8)
+    fig = plot_height_functions(hf, 0, "Purcell, x")
+    titles = {ax.get_title() for ax in blank_notes(fig)}
+    assert len(titles) == 2 and all("line density" in t or "even" in t for t in titles)
+    assert sorted(letters(fig)) == ["(a)", "(b)", "(c)", "(d)"]
+
+
+def test_fan_maps_letters_unique():
+    system = scaled_three_link()
+    fig = plot_fan_maps(fan_maps(system, AXIS, AXIS), AXIS, AXIS, "x")
+    found = letters(fig)
+    assert len(found) == 9 and len(set(found)) == 9
+
+
+@settings(max_examples=10, deadline=None)
+@given(st.lists(st.booleans(), min_size=1, max_size=12))
+def test_panel_letters_skip_hidden_axes(visible):
+    from matplotlib.figure import Figure
+
+    from analysis.output.plots import label_panels
+
+    axes = Figure().subplots(1, len(visible), squeeze=False).ravel()
+    for ax, v in zip(axes, visible, strict=True):
+        ax.set_visible(v)
+    used = label_panels(axes)
+    assert used == [f"({chr(ord('a') + k)})" for k in range(sum(visible))]
+
+
+def test_figures_of_indicatrices_say_what_they_draw():
+    fig = plot_indicatrices(indicatrices(purcell(), AXIS, AXIS, 36), "purcell")
+    assert "ellipses" in fig.axes[0].get_title()
+    fig = plot_indicatrices(indicatrices(scaled_three_link(), AXIS, AXIS, 36), "s")
+    assert "eggs" in fig.axes[0].get_title()
+
+
+# ---------------------------------------------------------------------- command line
+def non_blank_png(path):
+    image = matplotlib.image.imread(path)
+    assert image.ndim == 3 and image.shape[0] > 100 and image.shape[1] > 100
+    assert image[..., :3].std() > 0.05  # not a uniform canvas
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["field", "scaled_three_link", "--points", "9"],
+        ["field", "scaled_three_link", "--points", "9", "--cone", "RSS", "--frame", "tail"],
+        ["indicatrix", "scaled_three_link", "--points", "5"],
+        ["height", "purcell", "--points", "9", "--gait", "circle:0.8", "--frame", "optimal"],
+        ["fan", "scaled_three_link", "--points", "9"],
+    ],
+)
+def test_cli_views_write_pngs(argv, tmp_path, capsys):
+    target = tmp_path / "view.png"
+    assert main([*argv, "--plot", str(target)]) == 0
+    assert f"wrote {target}" in capsys.readouterr().out
+    non_blank_png(target)
+
+
+def test_cli_height_gait_from_a_file(tmp_path, capsys):
+    gait = tmp_path / "g.toml"
+    gait.write_text('[gait]\ntype = "sine"\namplitude = [1.0, 0.5]\nphase = [0.0, 1.0]\n')
+    target = tmp_path / "h"
+    assert (
+        main(
+            [
+                "height",
+                "scaled_three_link",
+                "--points",
+                "7",
+                "--gait",
+                str(gait),
+                "--plot",
+                str(target),
+            ]
+        )
+        == 0
+    )
+    non_blank_png(tmp_path / "h.png")
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["height", "scaled_two_link"], "two joints"),
+        (["height", "purcell", "--gait", "foo"], "--gait foo"),
+        (["height", "purcell", "--gait", "circle:x"], "the radius must be numbers"),
+        (["field", "purcell", "--cone", "R"], "no direction-dependent drag"),
+        (["field", "scaled_three_link", "--cone", "RX"], "--cone must be 3 letters"),
+        (["fan", "purcell", "--range", "1", "0"], "MIN < MAX"),
+        (["indicatrix", "purcell", "--points", "2"], "--points must be >= 3"),
+    ],
+)
+def test_cli_views_bad_input_is_one_line(argv, message, tmp_path, capsys):
+    target = tmp_path / "x.png"
+    assert main([*argv, "--plot", str(target)]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1 and err.startswith("finsler: error:")
+    assert not target.exists()
+
+
+def test_cli_views_check_the_output_path_first(tmp_path, capsys):
+    assert main(["fan", "scaled_three_link", "--plot", str(tmp_path / "no" / "x.png")]) == 2
+    assert "does not exist" in capsys.readouterr().err
