@@ -41,3 +41,23 @@ def read_recording(path):
 
 def scalars(table):
     return np.array([v[0] for v in table.column("Scalars:scalars").to_pylist()])
+
+
+def blueprint_views(path):
+    """The views of the file's blueprint: (view class, space origin, display name) per view."""
+    reader = rr.chunk.RrdReader(path)
+    (store,) = reader.blueprints()
+    views = []
+    for chunk in reader.stream(store=store):
+        batch = chunk.to_record_batch()
+        if "ViewBlueprint:class_identifier" not in batch.schema.names:
+            continue
+        for name in ("class_identifier", "space_origin", "display_name"):
+            assert len(batch.column(f"ViewBlueprint:{name}")) == 1
+        views.append(
+            tuple(
+                batch.column(f"ViewBlueprint:{n}").to_pylist()[0][0]
+                for n in ("class_identifier", "space_origin", "display_name")
+            )
+        )
+    return views

@@ -293,3 +293,95 @@ def test_cli_views_bad_input_is_one_line(argv, message, tmp_path, capsys):
 def test_cli_views_check_the_output_path_first(tmp_path, capsys):
     assert main(["fan", "scaled_three_link", "--plot", str(tmp_path / "no" / "x.png")]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+# ---------------------------------------------------------------------- rerun: one view
+@pytest.fixture(scope="module")
+def three_link_recording(tmp_path_factory):
+    from analysis.integrate import trajectory
+    from analysis.output.recording import record_trajectory
+
+    system = scaled_three_link()
+    gait = SineGait([0.9, 0.7], offset=[0.2, -0.1], phase=[0.0, np.pi / 2])
+    traj = trajectory(system, gait, n_samples=61)
+    path = record_trajectory(traj, system, tmp_path_factory.mktemp("rec") / "three.rrd")
+    return system, traj, path
+
+
+def _summary_grid(text):
+    """The shape-space grid as the summary states it: α ranges and pixel counts."""
+    numbers = r"([-+0-9.e]+)"
+    a1 = re.search(rf"α₁ ∈ \[{numbers}, {numbers}\]", text).groups()
+    a2 = re.search(rf"α₂ ∈ \[{numbers}, {numbers}\]", text).groups()
+    n1, n2 = re.search(r"\((\d+)×(\d+) pixels", text).groups()
+    return np.linspace(*map(float, a1), int(n1)), np.linspace(*map(float, a2), int(n2))
+
+
+def test_recording_puts_swimmer_shape_space_and_series_side_by_side(three_link_recording):
+    from rerun_files import blueprint_views, verify
+
+    _, _, path = three_link_recording
+    verify(path)
+    views = {(kind, origin) for kind, origin, _ in blueprint_views(path)}
+    for view in (
+        ("2D", "world"),
+        ("2D", "shape_space"),
+        ("TextDocument", "summary"),
+        ("TimeSeries", "body_velocity"),
+        ("TimeSeries", "shape"),
+    ):
+        assert view in views
+
+
+def test_recorded_current_shape_is_the_trajectory_in_the_stated_pixels(three_link_recording):
+    """Pixels mapped back through the grid the summary states give alpha(t) (4-digit text)."""
+    from rerun_files import read_recording
+
+    _, traj, path = three_link_recording
+    data = read_recording(path)
+    text = data["/summary"][1].column("TextDocument:text").to_pylist()[0][0]
+    a1, a2 = _summary_grid(text)
+    times, table = data["/shape_space/current"]
+    np.testing.assert_allclose(times, traj.t - traj.t[0], atol=1e-9)
+    pixels = np.array([p[0] for p in table.column("Points2D:positions").to_pylist()])
+    h1, h2 = a1[1] - a1[0], a2[1] - a2[0]
+    alpha = np.c_[a1[0] + (pixels[:, 0] - 0.5) * h1, a2[-1] - (pixels[:, 1] - 0.5) * h2]
+    np.testing.assert_allclose(alpha, traj.alpha, atol=2e-3)  # the summary rounds to 4 digits
+    image = data["/shape_space/height"][1].column("Image:buffer").to_pylist()[0][0]
+    assert len(image) == 3 * a1.size * a2.size
+
+
+def test_recorded_height_image_is_da_x_upright(three_link_recording):
+    """Decoding the blue-white-red image gives DA_x / max|DA_x| on the stated grid, alpha_2 up."""
+    from rerun_files import read_recording
+
+    system, _, path = three_link_recording
+    data = read_recording(path)
+    text = data["/summary"][1].column("TextDocument:text").to_pylist()[0][0]
+    a1, a2 = _summary_grid(text)
+    da = height_functions(system, a1, a2, n_directions=4).total[..., 0]
+    image = np.array(data["/shape_space/height"][1].column("Image:buffer").to_pylist()[0][0])
+    rgb = image.astype(float).reshape(a2.size, a1.size, 3) / 255
+    decoded = np.where(rgb[..., 0] >= rgb[..., 2], 1 - rgb[..., 1], rgb[..., 1] - 1)
+    expected = (da / np.abs(da).max()).T[::-1]  # row 0 = largest alpha_2
+    # 8-bit colours, and the grid re-read from 4-digit text
+    np.testing.assert_allclose(decoded, expected, atol=0.02)
+
+
+def test_optimisation_recording_has_a_layout_and_its_summary(tmp_path):
+    from rerun_files import blueprint_views, read_recording, verify
+
+    from analysis.optimal import optimize_gait
+    from analysis.output.optimal_recording import record_optimisation
+
+    result = optimize_gait(purcell(), "efficiency", joint_limit=2.0, grid=12, refine_iterations=1)
+    (path,) = record_optimisation(result, purcell(), tmp_path / "opt.rrd")
+    verify(path)
+    views = {(kind, origin) for kind, origin, _ in blueprint_views(path)}
+    assert {
+        ("2D", "shape_space"),
+        ("TimeSeries", "optimisation"),
+        ("TextDocument", "summary"),
+    } <= views
+    text = read_recording(path)["/summary"][1].column("TextDocument:text").to_pylist()[0][0]
+    assert f"{result.value:+.6g}" in text and f"{result.bound:+.6g}" in text

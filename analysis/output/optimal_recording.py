@@ -10,7 +10,11 @@ Timeline ``step`` (the Dinkelbach step, both orientations in sequence) carries
     the step's relaxed indicator (image), and ``shape_space/loop`` the loop extracted from it;
 ``shape_space/height`` (static)
     the height function of the linear part, with ``shape_space/final`` and
-    ``shape_space/refined`` the final loops.
+    ``shape_space/refined`` the final loops;
+``summary`` (static)
+    the text summary of the result (objective, value, bound, gap, gait).
+
+The default layout shows the shape space, the step series and the summary side by side.
 
 The final gait's motion goes to a second file through :func:`analysis.output.recording.record_runs`.
 """
@@ -19,23 +23,20 @@ from __future__ import annotations
 
 import numpy as np
 import rerun as rr
+import rerun.blueprint as rrb
 
 from analysis.integrate import trajectory
 from analysis.objectives import Efficiency
 from analysis.optimal.extract import level_set_loops
 from analysis.optimal.result import OptimalGait
-from analysis.output.recording import check_recording_path, record_runs, recording_file
+from analysis.output.recording import (
+    check_recording_path,
+    record_runs,
+    recording_file,
+    signed_colours,
+)
 
 __all__ = ["record_optimisation"]
-
-
-def _colour(values, vmax):
-    """Blue-white-red RGB image of a signed field."""
-    x = np.clip(values / max(vmax, 1e-300), -1.0, 1.0)
-    r = np.where(x > 0, 1.0, 1.0 + x)
-    b = np.where(x < 0, 1.0, 1.0 - x)
-    g = 1.0 - np.abs(x)
-    return (255 * np.stack([r, g, b], axis=-1)).astype(np.uint8)
 
 
 def _pixels(points, grid):
@@ -44,6 +45,43 @@ def _pixels(points, grid):
     col = (points[:, 0] + grid.limit) / h
     row = (grid.limit - points[:, 1]) / h
     return np.stack([col, row], axis=-1)
+
+
+def _blueprint():
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial2DView(origin="shape_space", name="shape space: height, relaxed u, loops"),
+            rrb.Vertical(
+                rrb.TimeSeriesView(origin="optimisation", name="Dinkelbach steps"),
+                rrb.TextDocumentView(origin="summary", name="summary"),
+            ),
+            column_shares=[3, 2],
+        )
+    )
+
+
+def _summary(result: OptimalGait):
+    if result.certified:
+        bound = f"- upper bound: {result.bound:+.6g} (on the first-order value)"
+    else:
+        bound = f"- NOT CERTIFIED: {result.certificate_reason}; solver value {result.bound:+.6g}"
+    grid = result.grid
+    return "\n".join(
+        [
+            "# Optimal gait",
+            f"- objective: {result.objective} ({result.objective.label})",
+            f"- value (exact dynamics): {result.value:+.6g}",
+            f"- first-order value: {result.first_order_value:+.6g}",
+            bound,
+            f"- gap (bound vs first-order value): {result.gap_first_order:.3g}",
+            f"- joint limit: {grid.limit:.6g} rad; shape space pixel (col, row) = "
+            f"((α₁ + {grid.limit:.4g}) / {grid.spacing:.4g}, ({grid.limit:.4g} − α₂) / "
+            f"{grid.spacing:.4g})",
+            f"- gait: `{result.gait!r}`",
+            "- red/blue: height function of the linear part; grey: the step's relaxed "
+            "indicator u; lines: the extracted (final) and refined loops.",
+        ]
+    )
 
 
 def record_optimisation(result: OptimalGait, system, path, motion_path=None):
@@ -75,11 +113,14 @@ def record_optimisation(result: OptimalGait, system, path, motion_path=None):
     if motion_path is not None:
         check_recording_path(motion_path)
     grid = result.grid
-    with recording_file(path, "finsler-locomotion-optimal") as rec:
+    with recording_file(path, "finsler-locomotion-optimal", default_blueprint=_blueprint()) as rec:
+        rec.log(
+            "summary", rr.TextDocument(_summary(result), media_type="text/markdown"), static=True
+        )
         height = result.data.height()
         rec.log(
             "shape_space/height",
-            rr.Image(_colour(height.T[::-1], np.abs(height).max())),
+            rr.Image(signed_colours(height.T[::-1], np.abs(height).max())),
             static=True,
         )
         for name, gait in (("final", result.gait), ("refined", result.refined_gait)):

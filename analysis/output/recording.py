@@ -23,8 +23,18 @@ a file, see :func:`record_runs`):
     branch in use (:math:`A^+` while :math:`\dot\alpha \ge 0`). rerun's 2-D views keep a 1:1
     aspect, so each component is drawn stretched by the factor in its labels
     (``A+_x (×31.9)``: heights are 31.9 A);
+``shape_space/height``, ``shape_space/gait`` (static) and ``shape_space/current`` (two-joint dissipative systems)
+    the Lie-bracket-corrected height function :math:`DA_x` (:mod:`analysis.height`) as an
+    image over a grid covering the gait (blue negative, red positive; values below 1e-12 of
+    its largest are white), the gait's path over it, and the current shape at ``t``. Image
+    pixels are shape coordinates: column ``(α₁ - α₁,min)/h₁ + ½``, row
+    ``(α₂,max - α₂)/h₂ + ½`` (α₂ grows upward; the grid is in the summary);
 ``summary`` (static)
-    a short text with the system, the run and the net displacement.
+    a short text with the system, the run and the net displacement, shown in the layout.
+
+The default layout (blueprint) puts the swimmer, the shape-space picture with the summary,
+and the time series side by side, so that scrubbing ``t`` shows the body and where it is in
+shape space together.
 
 Long runs are streamed to the file block by block (memory does not grow with ``periods``),
 and a recording larger than ``max_bytes`` (the viewer holds all of it in memory) or than
@@ -48,8 +58,10 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from analysis.files import WriteError, atomic_path, check_target
+from analysis.height import height_functions
 from analysis.integrate import Trajectory
 from analysis.motility import motility
+from analysis.output.height_plots import significant
 from analysis.output.plots import (
     ROUGH,
     SMOOTH,
@@ -60,7 +72,7 @@ from analysis.output.plots import (
     piece_pattern_columns,
     piece_slides,
 )
-from finsler import se2
+from finsler import AbstractDissipativeLocomotor, se2
 
 __all__ = [
     "MAX_BYTES",
@@ -70,6 +82,8 @@ __all__ = [
     "record_runs",
     "record_trajectory",
     "recording_file",
+    "shape_pixels",
+    "signed_colours",
 ]
 
 _PIECE_RGB = {SMOOTH: (31, 119, 180), ROUGH: (140, 86, 75)}
@@ -84,6 +98,8 @@ _BLOCK_SAMPLES = 1 << 15
 _PATH_POINTS = 200_000
 # Per run: blueprint, motility curves, summary, headers (measured: ~70 kB for 201 points).
 _STATIC_BYTES = 1 << 17
+# Nodes per axis of the shape-space height image (a fan solve per node: about a second).
+_SHAPE_NODES = 41
 MAX_BYTES = 2**30
 """Default largest recording (estimated bytes): the rerun viewer loads a whole file into memory."""
 
@@ -134,6 +150,71 @@ def recording_file(path, application_id, *, recording_id=None, default_blueprint
             raise OSError(str(exc)) from None
         finally:
             rec.disconnect()  # closes the file, also after a failure (then it is removed)
+
+
+def signed_colours(values, vmax):
+    """Blue-white-red RGB (``uint8``, ``shape=[..., 3]``) of a signed field scaled by ``vmax``.
+
+    Values below 1e-12 of ``vmax`` in magnitude are white (round-off is not signal).
+    """
+    values = significant(values, vmax)[0]
+    x = np.clip(values / max(vmax, 1e-300), -1.0, 1.0)
+    r = np.where(x > 0, 1.0, 1.0 + x)
+    b = np.where(x < 0, 1.0, 1.0 - x)
+    g = 1.0 - np.abs(x)
+    return (255 * np.stack([r, g, b], axis=-1)).astype(np.uint8)
+
+
+def shape_pixels(points, alpha1, alpha2):
+    """Shape-space points ``[..., 2]`` as pixel coordinates of an image over the grid.
+
+    The image has one pixel per node of the uniform axes ``alpha1`` (columns) and ``alpha2``
+    (rows, the largest ``alpha2`` at the top, as rerun draws row 0); node centres are at
+    half-integer pixel coordinates.
+    """
+    a1, a2 = np.asarray(alpha1, dtype=float), np.asarray(alpha2, dtype=float)
+    points = np.asarray(points, dtype=float)
+    col = (points[..., 0] - a1[0]) / (a1[1] - a1[0]) + 0.5
+    row = (a2[-1] - points[..., 1]) / (a2[1] - a2[0]) + 0.5
+    return np.stack([col, row], axis=-1)
+
+
+@dataclass(frozen=True)
+class _ShapeSpace:
+    """The height function :math:`DA_x` on a grid that covers every run's shapes."""
+
+    alpha1: np.ndarray
+    alpha2: np.ndarray
+    height: np.ndarray  # [n1, n2]
+
+    @classmethod
+    def of(cls, system, runs):
+        if system.shape_dim != 2 or not isinstance(system, AbstractDissipativeLocomotor):
+            return None
+        alpha = np.concatenate([tr.alpha for tr in runs.values()])
+        lo, hi = alpha.min(axis=0), alpha.max(axis=0)
+        pad = 0.15 * (hi - lo) + 0.05
+        a1, a2 = (np.linspace(lo[k] - pad[k], hi[k] + pad[k], _SHAPE_NODES) for k in range(2))
+        hf = height_functions(system, a1, a2, n_directions=4)  # directions: line terms only
+        return cls(a1, a2, hf.total[..., 0])
+
+    @property
+    def scale(self):
+        return float(np.max(np.abs(self.height)))
+
+    def log(self, rec, e, run):
+        rgb = signed_colours(self.height.T[::-1], self.scale)
+        rec.log(e("shape_space/height"), rr.Image(rgb), static=True)
+        path = shape_pixels(run.period.alpha, self.alpha1, self.alpha2)
+        rec.log(e("shape_space/gait"), rr.LineStrips2D([path], colors=[_MINUS]), static=True)
+
+    def describe(self):
+        a1, a2 = self.alpha1, self.alpha2
+        return (
+            f"- shape space: DA_x (ℓ/rad², blue −{self.scale:.3g} to red +{self.scale:.3g}) on "
+            f"α₁ ∈ [{a1[0]:.4g}, {a1[-1]:.4g}], α₂ ∈ [{a2[0]:.4g}, {a2[-1]:.4g}] "
+            f"({a1.size}×{a2.size} pixels, α₂ up); black: the gait, point: the shape at t."
+        )
 
 
 def _check_trajectory(trajectory, system):
@@ -247,13 +328,15 @@ def estimate_bytes(runs, system, periods: int = 1) -> int:
         pieces = body_pieces(system, trajectory.alpha[:1]).shape[-3]
         series = 3 + 1 + 2 * system.shape_dim + trajectory.pattern.shape[-1]
         motility_points = 3 if system.shape_dim == 1 else 0
-        entities = 2 + series + motility_points
+        shape_points = 1 if system.shape_dim == 2 else 0  # the current shape over the height
+        entities = 2 + series + motility_points + shape_points
         per_sample = (
             entities * (16 + 8)  # every entity's row id and time
             + (8 + pieces * (16 + 4 + 4))  # links: list offset, strips and colours
             + 16  # body frame: origin and vector (float32)
             + series * 8  # scalars
             + motility_points * 8
+            + shape_points * 8
         )
         samples = periods * (trajectory.t.shape[0] - 1) + 1
         total += samples * per_sample + 8 * min(samples, _PATH_POINTS)
@@ -304,7 +387,7 @@ def _entity(prefix, path):
     return f"{prefix}/{path}" if prefix else path
 
 
-def _blueprint(prefixes, has_motility):
+def _blueprint(prefixes, has_motility, has_shape_space=False):
     tabs = []
     for prefix in prefixes:
         e = functools.partial(_entity, prefix)
@@ -325,7 +408,21 @@ def _blueprint(prefixes, has_motility):
                 )
             )
         world = rrb.Spatial2DView(origin=e("world"), name="swimmer (world frame)")
-        tabs.append(rrb.Horizontal(world, *right, name=prefix or "run"))
+        summary = rrb.TextDocumentView(origin=e("summary"), name="summary")
+        if has_shape_space:
+            shape = rrb.Spatial2DView(
+                origin=e("shape_space"), name="shape space: height DA_x, gait, shape at t"
+            )
+            middle = rrb.Vertical(shape, summary, row_shares=[3, 1])
+        else:
+            middle = summary
+        tabs.append(
+            rrb.Horizontal(world, middle, *right, name=prefix or "run", column_shares=[3, 2, 2])
+            if has_shape_space
+            else rrb.Horizontal(
+                rrb.Vertical(world, middle, row_shares=[4, 1]), *right, name=prefix or "run"
+            )
+        )
     return rrb.Blueprint(rrb.Tabs(*tabs) if len(tabs) > 1 else tabs[0])
 
 
@@ -362,9 +459,11 @@ def _motility_curves(rec, e, system, run, n_curve):
     return scales
 
 
-def _log_run(rec, prefix, system, run, periods, n_curve):
+def _log_run(rec, prefix, system, run, periods, n_curve, shape_space):
     """Stream one run to ``rec``, block by block, then its static parts."""
     e = functools.partial(_entity, prefix)
+    if shape_space is not None:
+        shape_space.log(rec, e, run)
     tr, k_pieces = run.period, run.n_pieces
     span = tr.t[-1]
     scales = _motility_curves(rec, e, system, run, n_curve) if system.shape_dim == 1 else None
@@ -403,6 +502,16 @@ def _log_run(rec, prefix, system, run, periods, n_curve):
                         positions=np.c_[tr.alpha[idx, 0], scales[c] * run.active_motility[idx, c]]
                     ),
                 )
+        if shape_space is not None:
+            rec.send_columns(
+                e("shape_space/current"),
+                indexes=index,
+                columns=rr.Points2D.columns(
+                    positions=shape_pixels(
+                        tr.alpha[idx], shape_space.alpha1, shape_space.alpha2
+                    ).astype(np.float32)
+                ),
+            )
         rec.flush()  # let the file catch up, so rerun's queue does not grow with the run
         keep = (sent + np.arange(n)) % stride == 0
         path.append(g[keep, :2])
@@ -414,12 +523,12 @@ def _log_run(rec, prefix, system, run, periods, n_curve):
     rec.log(e("world/body_path"), rr.LineStrips2D([points]), static=True)
     rec.log(
         e("summary"),
-        rr.TextDocument(_summary(system, run, periods), media_type="text/markdown"),
+        rr.TextDocument(_summary(system, run, periods, shape_space), media_type="text/markdown"),
         static=True,
     )
 
 
-def _summary(system, run, periods):
+def _summary(system, run, periods, shape_space=None):
     t = run.period.t
     lines = [
         "# Gait run",
@@ -431,6 +540,8 @@ def _summary(system, run, periods):
         "- body velocity components are (v_x, v_y, ω) in the body frame;",
         "  drag_pattern/link_i is 1 while link i slides backward (rough).",
     ]
+    if shape_space is not None:
+        lines.append(shape_space.describe())
     return "\n".join(lines)
 
 
@@ -508,13 +619,14 @@ def record_runs(
         _check_trajectory(trajectory, system)
     _check_size(runs, system, periods, target, max_bytes)
     prepared = {k: _prepare(system, tr) for k, tr in runs.items()}
-    blueprint = _blueprint(list(prepared), system.shape_dim == 1)
+    shape_space = _ShapeSpace.of(system, runs)
+    blueprint = _blueprint(list(prepared), system.shape_dim == 1, shape_space is not None)
     with recording_file(
         target, application_id, recording_id=recording_id, default_blueprint=blueprint
     ) as rec:
         rec.send_recording_name(name)
         for prefix, run in prepared.items():
-            _log_run(rec, prefix, system, run, periods, n_curve)
+            _log_run(rec, prefix, system, run, periods, n_curve, shape_space)
     return target
 
 
