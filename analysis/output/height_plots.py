@@ -80,7 +80,8 @@ def draw_map(ax, hf_axes, values, title, cmap="RdBu_r", symmetric=True, unit="",
     a1, a2 = (np.asarray(a, dtype=float) for a in hf_axes)
     values = np.asarray(values, dtype=float)
     own = float(np.max(np.abs(values), initial=0.0))
-    values, nonzero = significant(values, own if scale is None else max(scale, own))
+    scale = own if scale is None else max(float(scale), own)
+    values, nonzero = significant(values, scale)
     ax.set_xlabel(r"$\alpha_1$ (rad)")
     ax.set_ylabel(r"$\alpha_2$ (rad)")
     ax.set_title(title, fontsize=10)
@@ -91,7 +92,7 @@ def draw_map(ax, hf_axes, values, title, cmap="RdBu_r", symmetric=True, unit="",
         ax.text(
             0.5,
             0.5,
-            f"zero everywhere\n(|value| < {NOISE:.0e} of the figure's largest)",
+            f"zero everywhere\n(|value| < {NOISE:.0e} × {scale:.3g} {unit})",
             transform=ax.transAxes,
             ha="center",
             va="center",
@@ -118,8 +119,11 @@ def draw_map(ax, hf_axes, values, title, cmap="RdBu_r", symmetric=True, unit="",
 def plot_height_functions(hf: HeightFunctions, component: int = 0, title: str = ""):
     """Figure of one body component: curl :math:`dL`, total :math:`DA`, line densities.
 
-    Panels: :math:`dL`, :math:`DA`, the direction-averaged line density, and the largest
-    even part over directions.
+    Panels (a)–(d): :math:`dL`, :math:`DA`, the direction-averaged line density, and the
+    largest even part over directions. Round-off is drawn as zero: the area densities below
+    :data:`NOISE` of the largest of the two, the line densities below :data:`NOISE` of the
+    1-form :math:`L`'s largest entry (both vanish exactly for a reversible system, whose
+    panels then say so).
 
     Parameters
     ----------
@@ -173,7 +177,7 @@ def plot_height_functions(hf: HeightFunctions, component: int = 0, title: str = 
         axes[3],
         axes_,
         np.max(hf.even[..., component], axis=-1),
-        rf"$\max_\phi E_{{{c}}}(\alpha, e_\phi)$ (even part)",
+        rf"even part: largest $E_{{{c}}}(\alpha, e_\phi)$ over $\phi$",
         unit=line_unit,
         scale=line,
     )

@@ -23,6 +23,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from matplotlib.colors import ListedColormap
 from matplotlib.patches import Patch
+from matplotlib.ticker import MaxNLocator
 
 from finsler import AbstractDissipativeLocomotor, DragPattern, se2
 from finsler.validation import as_float_array
@@ -710,10 +711,13 @@ def plot_endpoint(ax, g_path, prediction, n_arc=60):
     ax.plot(g_path[:, 0], g_path[:, 1], color="tab:blue", lw=1.2, label="exact path of body frame")
     ax.plot(arc[:, 0], arc[:, 1], "k--", lw=1.2, label=r"arc $\exp(s\,\Delta g')$")
     miss = max(float(np.hypot(*(exact[:2] - predicted[:2]))), 1e-12)
-    zoom = ax.inset_axes((0.06, 0.06, 0.36, 0.36))
-    for target in (ax, zoom):
-        target.plot(g_path[:, 0], g_path[:, 1], color="tab:blue", lw=1.2)
-        target.plot(arc[:, 0], arc[:, 1], "k--", lw=1.2)
+    # The inset shows offsets from the exact endpoint in a round unit near the miss, so its
+    # tick labels are short numbers instead of 0.0635-style coordinates.
+    unit = 10.0 ** np.floor(np.log10(miss))
+    zoom = ax.inset_axes((0.6, 0.13, 0.34, 0.34))
+    for target, origin, scale in ((ax, np.zeros(2), 1.0), (zoom, exact[:2], unit)):
+        target.plot(*((g_path[:, :2] - origin) / scale).T, color="tab:blue", lw=1.2)
+        target.plot(*((arc[:, :2] - origin) / scale).T, "k--", lw=1.2)
     for pose, colour, label in ((exact, "tab:blue", "exact"), (predicted, "k", "predicted")):
         ax.plot(
             *pose[:2],
@@ -722,17 +726,23 @@ def plot_endpoint(ax, g_path, prediction, n_arc=60):
             ms=5,
             label=f"{label} (x, y, θ) = ({pose[0]:+.4f}, {pose[1]:+.4f}, {pose[2]:+.4f})",
         )
-        zoom.plot(*pose[:2], "o", color=colour, ms=5)
-    centre = 0.5 * (exact[:2] + predicted[:2])
-    zoom.set_xlim(centre[0] - 2 * miss, centre[0] + 2 * miss)
-    zoom.set_ylim(centre[1] - 2 * miss, centre[1] + 2 * miss)
+        zoom.plot(*((pose[:2] - exact[:2]) / unit), "o", color=colour, ms=6)
+    centre = 0.5 * (predicted[:2] - exact[:2]) / unit
+    half = 2 * miss / unit
+    zoom.set_xlim(centre[0] - half, centre[0] + half)
+    zoom.set_ylim(centre[1] - half, centre[1] + half)
     zoom.set_aspect("equal")
-    zoom.set_title(f"endpoints, miss {miss:.2e}", fontsize=7)
-    zoom.tick_params(labelsize=6)
+    exponent = int(np.log10(unit))
+    zoom.set_title(f"endpoints: miss {miss:.2g}", fontsize=9)
+    zoom.set_xlabel(rf"$x - x_{{exact}}$ ($10^{{{exponent}}}$)", fontsize=8, labelpad=1)
+    zoom.set_ylabel(rf"$y - y_{{exact}}$ ($10^{{{exponent}}}$)", fontsize=8, labelpad=1)
+    zoom.tick_params(labelsize=8)
+    zoom.xaxis.set_major_locator(MaxNLocator(4))
+    zoom.yaxis.set_major_locator(MaxNLocator(4))
     ax.plot(0, 0, "s", color="0.3", ms=5, label="start")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x (body lengths)")
     ax.set_ylabel("y (body lengths)")
-    ax.legend(loc="best", fontsize=7)
+    ax.legend(loc="upper left", fontsize=8)
     ax.grid(alpha=0.3)
     return ax

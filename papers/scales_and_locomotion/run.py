@@ -28,6 +28,7 @@ from scipy.integrate import simpson
 from analysis import FourierGait, SineGait, WaypointGait, motility, net_displacement, trajectory
 from analysis.cost import gait_cost
 from analysis.output.plots import (
+    label_panels,
     pattern_label,
     plot_endpoint,
     plot_gait_area,
@@ -631,7 +632,7 @@ def make_figures(out_dir, scaled, viscous):
     fig = Figure(figsize=(11, 8), layout="constrained")
     ax = fig.subplots(2, 2)
     diff = plus - minus
-    for row, (gait, name) in enumerate(((CENTRED, "(a) centred"), (OFFSET, "(b) offset"))):
+    for row, (gait, name) in enumerate(((CENTRED, "centred"), (OFFSET, "offset"))):
         p = compare_prediction(scaled, gait, RTOL)
         lo, hi = (
             float(gait.offset[0] - gait.amplitude[0]),
@@ -642,9 +643,15 @@ def make_figures(out_dir, scaled, viscous):
                 ax[row, col], ALPHA, diff, lo, hi, component=c, area=_clean(p.pre_exponential[c])
             )
             ax[row, col].set_title(
-                f"{name} sine gait, α ∈ [{lo:g}, {hi:g}]: exact Δ{'xθ'[col]} = {_clean(p.exact[c]):+.4g}"
+                f"{name} sine gait, α ∈ [{lo:g}, {hi:g}]: exact Δ{'xθ'[col]} = "
+                f"{_clean(p.exact[c]):+.4g}",
+                fontsize=11,
             )
-    fig.suptitle(r"Fig. 4(a, b) — areas under $A^\pm$ predict the displacement")
+    label_panels(ax.ravel())
+    fig.suptitle(
+        r"Fig. 4(a, b) — areas under $A^\pm$ predict the displacement "
+        "(top: the paper's (a), centred gait; bottom: its (b), offset gait)"
+    )
     paths.append(_save(fig, out_dir / "fig4ab_area_prediction.png"))
 
     fig = Figure(figsize=(13, 5.5), layout="constrained")
@@ -652,7 +659,7 @@ def make_figures(out_dir, scaled, viscous):
     p = compare_prediction(scaled, OFFSET, RTOL)
     tr = trajectory(scaled, OFFSET, n_samples=401)
     plot_endpoint(ax[0], tr.g, p)
-    ax[0].set_title("(c) offset gait, one cycle: exact path and endpoint vs exp(Δg′) and its arc")
+    ax[0].set_title("offset gait, one cycle: exact path and endpoint vs exp(Δg′) and its arc")
     n_cycles = 30
     exact_poses, pred_poses = [np.zeros(3)], [np.zeros(3)]
     for _ in range(n_cycles):
@@ -682,6 +689,7 @@ def make_figures(out_dir, scaled, viscous):
     ax[1].set_ylabel("y (body lengths)")
     ax[1].legend(fontsize=8)
     ax[1].grid(alpha=0.3)
+    label_panels(ax)
     fig.suptitle(
         "Fig. 4(c) — predicted versus exact displacement, scaled swimmer, α(t) = 0.75 + 0.75 sin t"
     )
