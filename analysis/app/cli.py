@@ -64,7 +64,8 @@ _MEMORY_BUDGET = 2e9
 # (a trajectory sample: ~8 kB of resident memory measured by /usr/bin/time at 20000 samples;
 # a --grid-plot cell ~0.3 kB, computed in blocks by fan_maps: 100 -> 109 MB from 20 to 180
 # points on scaled_three_link, so 1 kB leaves a margin for the figure's images; a view cell
-# holds full fans and 64 directions of densities, a few kB)
+# (field, indicatrix, height: full fans, densities, the figure) peaks at 1.7 to 13 kB
+# measured with tracemalloc at 41 and 81 points on scaled_three_link)
 _BYTES_PER_CELL = {
     "view": 20e3,
     "--grid-plot": 1e3,
