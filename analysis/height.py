@@ -57,6 +57,7 @@ from finsler.validation import as_float_array, as_int
 __all__ = [
     "FanGrid",
     "HeightFunctions",
+    "check_planar",
     "fan_grid",
     "first_harmonic",
     "height_functions",
@@ -64,7 +65,8 @@ __all__ = [
 ]
 
 
-def _check_planar(system):
+def check_planar(system):
+    """Raise unless ``system`` is a dissipative locomotor with a 2-D shape space."""
     if not isinstance(system, AbstractDissipativeLocomotor):
         raise TypeError(
             f"system must be an AbstractDissipativeLocomotor, got {type(system).__name__}"
@@ -96,7 +98,7 @@ def fan_grid(system, alpha, resolution=None) -> FanGrid:
     -------
     FanGrid
     """
-    _check_planar(system)
+    check_planar(system)
     return system.connection.fan_grid(alpha, resolution)
 
 

@@ -149,38 +149,19 @@ def plot_height_functions(hf: HeightFunctions, component: int = 0, title: str = 
     # of a reversible system) is compared with the size of its non-zero counterpart.
     area = max(np.max(np.abs(hf.curl[..., component])), np.max(np.abs(hf.total[..., component])))
     line = np.max(np.abs(hf.linear[..., component, :]))
-    draw_map(
-        axes[0],
-        axes_,
-        hf.curl[..., component],
-        rf"curl $dL_{{{c}}}$ (area density)",
-        unit=area_unit,
-        scale=area,
+    panels = (
+        (hf.curl, rf"curl $dL_{{{c}}}$ (area density)", area_unit, area),
+        (hf.total, rf"$DA_{{{c}}} = dL + [L_1, L_2]$", area_unit, area),
+        (hf.mean_line_density, rf"mean line density $\bar N_{{{c}}}$", line_unit, line),
+        (
+            np.max(hf.even, axis=-2),
+            rf"even part: largest $E_{{{c}}}(\alpha, e_\phi)$ over $\phi$",
+            line_unit,
+            line,
+        ),
     )
-    draw_map(
-        axes[1],
-        axes_,
-        hf.total[..., component],
-        rf"$DA_{{{c}}} = dL + [L_1, L_2]$",
-        unit=area_unit,
-        scale=area,
-    )
-    draw_map(
-        axes[2],
-        axes_,
-        hf.mean_line_density[..., component],
-        rf"mean line density $\bar N_{{{c}}}$",
-        unit=line_unit,
-        scale=line,
-    )
-    draw_map(
-        axes[3],
-        axes_,
-        np.max(hf.even[..., component], axis=-1),
-        rf"even part: largest $E_{{{c}}}(\alpha, e_\phi)$ over $\phi$",
-        unit=line_unit,
-        scale=line,
-    )
+    for ax, (values, text, unit, scale) in zip(axes, panels, strict=True):
+        draw_map(ax, axes_, values[..., component], text, unit=unit, scale=scale)
     label_panels(axes)
     if title:
         fig.suptitle(title)

@@ -38,8 +38,8 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from analysis.gaits import AbstractGait
-from analysis.height import HeightFunctions, first_harmonic
-from finsler import AbstractDissipativeLocomotor, DragPattern
+from analysis.height import HeightFunctions, check_planar, first_harmonic
+from finsler import DragPattern
 from finsler.validation import as_float_array, as_int
 
 from .height_plots import NOISE, draw_map, significant
@@ -72,15 +72,6 @@ def _axes(alpha1, alpha2):
             raise ValueError(f"{name} must be a strictly increasing 1-D array of >= 2 values")
         out.append(axis)
     return out
-
-
-def _check_planar(system):
-    if not isinstance(system, AbstractDissipativeLocomotor):
-        raise TypeError(
-            f"system must be an AbstractDissipativeLocomotor, got {type(system).__name__}"
-        )
-    if system.shape_dim != 2:
-        raise ValueError(f"system must have a 2-D shape space, got shape_dim={system.shape_dim}")
 
 
 # ---------------------------------------------------------------------- connection field
@@ -125,7 +116,7 @@ def connection_field(system, alpha1, alpha2, pattern=None) -> ConnectionField:
     -------
     ConnectionField
     """
-    _check_planar(system)
+    check_planar(system)
     a1, a2 = _axes(alpha1, alpha2)
     mesh = np.stack(np.meshgrid(a1, a2, indexing="ij"), axis=-1)
     if pattern is None:
