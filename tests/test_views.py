@@ -37,7 +37,7 @@ from analysis.output.views import (  # noqa: E402
     plot_heights,
     plot_indicatrices,
 )
-from systems import purcell, scaled_three_link  # noqa: E402
+from systems import purcell, scaled_three_link, scaled_two_link  # noqa: E402
 
 AXIS = np.linspace(-1.2, 1.2, 5)
 SHAPES = np.array([[0.0, 0.0], [0.7, -0.4], [-1.1, 0.9]])
@@ -385,3 +385,52 @@ def test_optimisation_recording_has_a_layout_and_its_summary(tmp_path):
     } <= views
     text = read_recording(path)["/summary"][1].column("TextDocument:text").to_pylist()[0][0]
     assert f"{result.value:+.6g}" in text and f"{result.bound:+.6g}" in text
+
+
+@settings(max_examples=15, deadline=None)
+@given(
+    st.floats(-2.0, 2.0),
+    st.floats(-2.0, 2.0),
+    st.floats(0.1, 10.0),
+)
+def test_indicatrix_property_unit_norm_and_scaling(a1, a2, c):
+    """F(alpha, v(phi)) = 1 anywhere; the ball of the metric scaled by c is the ball / c."""
+    system = scaled_three_link()
+    alpha = np.array([a1, a2])
+    v = indicatrix(system, alpha, 24)
+    np.testing.assert_allclose(system.metric.norm(alpha, v), 1.0, atol=1e-12)
+    np.testing.assert_allclose(system.metric.norm(alpha, v / c), 1.0 / c, rtol=1e-12)
+
+
+def test_grid_plot_is_titled_with_the_name_as_given(tmp_path, monkeypatch, capsys):
+    import analysis.output.height_plots as height_plots
+
+    titles = []
+    original = height_plots.plot_fan_maps
+
+    def spy(*args, **kwargs):
+        titles.append(kwargs.get("title", args[3] if len(args) > 3 else ""))
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(height_plots, "plot_fan_maps", spy)
+    target = tmp_path / "g.png"
+    argv = ["connection", "scaled_three_link", "--points", "5", "--grid-plot", str(target)]
+    assert main(argv) == 0
+    assert titles == ["scaled_three_link: the fan of cones over shape space"]
+    assert "LinkChain(" not in titles[0]
+
+
+def test_views_refuse_wrong_types():
+    with pytest.raises(TypeError, match="ConnectionField"):
+        plot_connection_field("field")
+    with pytest.raises(TypeError, match="Indicatrices"):
+        plot_indicatrices(None)
+    hf = height_functions(purcell(), AXIS, AXIS, n_directions=4)
+    with pytest.raises(TypeError, match="label, gait"):
+        plot_heights(hf, [SineGait([1.0, 1.0])])
+    with pytest.raises(ValueError, match="must be 2-D"):
+        plot_heights(hf, [("g", SineGait(1.0))])
+    with pytest.raises(ValueError, match="components"):
+        plot_heights(hf, components=(3,))
+    with pytest.raises(ValueError, match="2-D shape space"):
+        connection_field(scaled_two_link(), AXIS, AXIS)
