@@ -315,12 +315,13 @@ def plot_indicatrices(balls: Indicatrices, title: str = ""):
     ax.set_xlabel(r"$\alpha_1$ (rad)")
     ax.set_ylabel(r"$\alpha_2$ (rad)")
     bar = fig.colorbar(ScalarMappable(norm, "YlOrRd"), ax=ax, shrink=0.8)
-    bar.set_label(r"asymmetry $\max_v F(\alpha, v)/F(\alpha, -v)$")
+    bar.set_label(r"asymmetry: largest $F(\alpha, \dot\alpha)\,/\,F(\alpha, -\dot\alpha)$")
     kind = "ellipses: reversible" if float(asym.max()) == 1.0 else "eggs: direction-dependent"
     ax.set_title(
         (title + "\n" if title else "")
-        + rf"unit balls $F(\alpha, \dot\alpha) = 1$ ({kind}), drawn $\times${scale:.3g}; "
-        + r"dashed: $-\dot\alpha$",
+        + rf"unit balls $F(\alpha, \dot\alpha) = 1$ ({kind}); dashed: mirrored, $-\dot\alpha$"
+        + "\n"
+        + rf"$\dot\alpha$ of 1 rad per unit time drawn as {scale:.3g} rad",
         fontsize=10,
     )
     return fig
