@@ -144,13 +144,28 @@ def test_cone_field_is_the_connection_inside_the_cone():
         )
 
 
+def test_cone_field_marks_the_shapes_whose_fan_has_the_cone():
+    """in_fan against the per-shape fans (ConeFan sectors), shape by shape."""
+    system = scaled_three_link()
+    pattern = np.array([True, True, True])
+    field = connection_field(system, AXIS, AXIS, pattern)
+    for i, a in enumerate(AXIS):
+        for j, b in enumerate(AXIS):
+            sectors = system.connection.fan(np.array([a, b])).sectors
+            has = any(np.array_equal(s.pattern, pattern) and s.stop > s.start for s in sectors)
+            assert field.in_fan[i, j] == has
+    assert 0 < field.in_fan.sum() < field.in_fan.size  # RRR is in some fans only
+    fig = plot_connection_field(field)
+    assert "grey: shapes where the cone is not in the fan" in fig.texts[0].get_text()
+
+
 def test_field_figure_blanks_round_off_and_says_so():
     """A row of 1e-18 next to O(1) rows is noise: blank panel with a note, no arrows."""
     values = np.zeros((4, 4, 3, 2))
     values[..., 0, :] = 1.0
     values[..., 1, :] = 1e-18
     values[..., 2, 0] = 0.5
-    field = ConnectionField(AXIS[:4], AXIS[:4], values, "A", "A")
+    field = ConnectionField(AXIS[:4], AXIS[:4], values, "A", "A", np.ones((4, 4), dtype=bool))
     fig = plot_connection_field(field)
     panels = fig.axes[:3] if len(fig.axes) == 3 else [a for a in fig.axes if a.get_xlabel()]
     assert blank_notes(fig) == [panels[1]]

@@ -40,6 +40,7 @@ from matplotlib.figure import Figure
 from analysis.gaits import AbstractGait
 from analysis.height import HeightFunctions, check_planar, first_harmonic
 from finsler import DragPattern
+from finsler.pattern import as_pattern_array
 from finsler.validation import as_float_array, as_int
 
 from .height_plots import NOISE, draw_map, significant
@@ -88,6 +89,9 @@ class ConnectionField:
         What the field is (``"A"``, ``"L (first harmonic of A)"`` or ``"A_s on the cone RS"``).
     symbol : str
         Its symbol in mathtext (``"A"``, ``"L"``, ``"A^{s}"``).
+    in_fan : ndarray of bool, shape=[n1, n2]
+        Where the field is the connection for some directions: everywhere for ``A`` and
+        ``L``; for a cone's map, where that cone is in the fan (positive angular width).
     """
 
     alpha1: np.ndarray
@@ -95,6 +99,7 @@ class ConnectionField:
     field: np.ndarray
     what: str
     symbol: str
+    in_fan: np.ndarray
 
 
 def connection_field(system, alpha1, alpha2, pattern=None) -> ConnectionField:
@@ -119,15 +124,19 @@ def connection_field(system, alpha1, alpha2, pattern=None) -> ConnectionField:
     check_planar(system)
     a1, a2 = _axes(alpha1, alpha2)
     mesh = np.stack(np.meshgrid(a1, a2, indexing="ij"), axis=-1)
+    fan = system.connection.fan_grid(mesh)
     if pattern is None:
-        field = first_harmonic(system.connection.fan_grid(mesh))
+        field = first_harmonic(fan)
         reversible = system.direction_dependent.size == 0
         what, symbol = ("A", "A") if reversible else ("L (first harmonic of A)", "L")
+        in_fan = np.ones(mesh.shape[:-1], dtype=bool)
     else:
-        field = system.connection.cone_map(mesh, pattern)
-        label = DragPattern(pattern).label
-        what, symbol = f"A_s on the cone {label}", "A^{s}"
-    return ConnectionField(a1, a2, np.asarray(field), what, symbol)
+        bits = as_pattern_array(pattern, system.direction_dependent.size)
+        field = system.connection.cone_map(mesh, bits)
+        what, symbol = f"A_s on the cone {DragPattern(bits).label}", "A^{s}"
+        code = int(np.sum(bits * (1 << np.arange(bits.size))))
+        in_fan = fan.pattern_measure()[..., code] > 0
+    return ConnectionField(a1, a2, np.asarray(field), what, symbol, in_fan)
 
 
 def plot_connection_field(field: ConnectionField, title: str = "", n_arrows: int = 15):
@@ -153,6 +162,7 @@ def plot_connection_field(field: ConnectionField, title: str = "", n_arrows: int
     s2 = max(1, -(-field.alpha2.size // n_arrows))
     a1, a2 = field.alpha1[::s1], field.alpha2[::s2]
     v = values[::s1, ::s2]
+    outside = ~field.in_fan[::s1, ::s2]
     fig = Figure(figsize=(14, 4.4), layout="constrained")
     axes = fig.subplots(1, 3)
     x, y = np.meshgrid(a1, a2, indexing="ij")
@@ -183,24 +193,28 @@ def plot_connection_field(field: ConnectionField, title: str = "", n_arrows: int
             continue
         # Arrows scaled per panel so that the longest spans one grid step.
         step = min(np.ptp(a1) / max(a1.size - 1, 1), np.ptp(a2) / max(a2.size - 1, 1))
+        arrows = {"angles": "xy", "scale_units": "xy", "scale": length.max() / (0.9 * step)}
+        arrows["pivot"] = "mid"
         q = ax.quiver(
-            x,
-            y,
-            u,
-            w,
-            length,
+            *(np.ma.masked_where(outside, a) for a in (x, y, u, w, length)),
             cmap="viridis",
-            angles="xy",
-            scale_units="xy",
-            scale=length.max() / (0.9 * step),
-            pivot="mid",
+            **arrows,
         )
+        if np.any(outside):
+            ax.quiver(
+                *(np.ma.masked_where(~outside, a) for a in (x, y, u, w)), color="0.75", **arrows
+            )
         bar = fig.colorbar(q, ax=ax, shrink=0.8)
         bar.set_label(f"arrow length ({_ROW_UNITS[k]})")
     label_panels(axes)
+    note = ""
+    if not np.all(field.in_fan):
+        note = "\nthe connection for shape velocities inside the cone; grey: shapes where the cone is not in the fan"
     fig.suptitle(
-        (title + ": " if title else "") + f"connection field {field.what} "
-        r"($\xi = A\,\dot\alpha$, body frame)",
+        (title + ": " if title else "")
+        + f"connection field {field.what} "
+        + r"($\xi = A\,\dot\alpha$, body frame)"
+        + note,
         fontsize=11,
     )
     return fig
