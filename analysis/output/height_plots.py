@@ -16,12 +16,29 @@ from analysis.height import HeightFunctions, fan_grid
 from finsler import FanGrid
 from finsler.validation import as_float_array
 
-from .plots import asymmetric_channels, pattern_label
+from .plots import asymmetric_channels, label_panels, pattern_label
 
-__all__ = ["MAX_MAP_BYTES", "FanMaps", "fan_maps", "plot_fan_maps", "plot_height_functions"]
+__all__ = [
+    "MAX_MAP_BYTES",
+    "NOISE",
+    "FanMaps",
+    "draw_map",
+    "fan_maps",
+    "plot_fan_maps",
+    "plot_height_functions",
+    "significant",
+]
 
 
 _COMPONENTS = ("x", "y", r"\theta")
+# (area density, line density) units per body component; lengths in the system's unit ℓ
+_UNITS = (
+    (r"$\ell$/rad$^2$", r"$\ell$/rad"),
+    (r"$\ell$/rad$^2$", r"$\ell$/rad"),
+    ("1/rad", "rad/rad"),
+)
+NOISE = 1e-12
+"""Values below this fraction of a figure's largest value are round-off and drawn as zero."""
 MAX_MAP_BYTES = 2**30
 """Largest fan maps :func:`fan_maps` computes (sector counts and pattern fractions, bytes)."""
 # Shapes whose exact fans are found per block: their walk's temporaries stay at a few MB.
@@ -33,9 +50,57 @@ def _uniform(axis):
     return axis.size > 1 and np.allclose(step, step[0], rtol=1e-9, atol=0) and step[0] > 0
 
 
-def _image(ax, hf_axes, values, title, cmap="RdBu_r", symmetric=True):
+def significant(values, scale):
+    """``values`` with the entries below :data:`NOISE` × ``scale`` in magnitude set to 0.
+
+    Parameters
+    ----------
+    values : array_like
+    scale : float
+        The largest magnitude the figure shows (of the same quantity, or of the quantities
+        drawn together); ``0`` means every value is noise.
+
+    Returns
+    -------
+    (ndarray, bool)
+        The cleaned values and whether any of them is non-zero.
+    """
+    values = np.asarray(values, dtype=float)
+    clean = np.where(np.abs(values) <= NOISE * float(scale), 0.0, values)
+    return clean, bool(np.any(clean != 0))
+
+
+def draw_map(ax, hf_axes, values, title, cmap="RdBu_r", symmetric=True, unit="", scale=None):
+    """Draw a map over the grid ``hf_axes`` on ``ax``: image, labelled axes and colourbar.
+
+    Values below :data:`NOISE` × ``scale`` (default: the map's own largest magnitude) are
+    drawn as 0; a map that is zero everywhere is drawn blank with a note saying so, and no
+    colourbar. ``unit`` labels the colourbar. Returns the image (``None`` when blank).
+    """
     a1, a2 = (np.asarray(a, dtype=float) for a in hf_axes)
-    vmax = float(np.max(np.abs(values))) if symmetric else None
+    values = np.asarray(values, dtype=float)
+    own = float(np.max(np.abs(values), initial=0.0))
+    scale = own if scale is None else max(float(scale), own)
+    values, nonzero = significant(values, scale)
+    ax.set_xlabel(r"$\alpha_1$ (rad)")
+    ax.set_ylabel(r"$\alpha_2$ (rad)")
+    ax.set_title(title, fontsize=10)
+    ax.set_aspect("equal")
+    if not nonzero and symmetric:
+        ax.set_xlim(a1[0], a1[-1])
+        ax.set_ylim(a2[0], a2[-1])
+        ax.text(
+            0.5,
+            0.5,
+            f"zero everywhere\n(|value| < {NOISE:.0e} × {scale:.3g} {unit})",
+            transform=ax.transAxes,
+            ha="center",
+            va="center",
+            color="0.3",
+            fontsize=9,
+        )
+        return None
+    vmax = float(np.max(np.abs(values)))
     kwargs = {"vmin": -vmax, "vmax": vmax} if symmetric and vmax > 0 else {}
     if _uniform(a1) and _uniform(a2):
         h1, h2 = 0.5 * (a1[1] - a1[0]), 0.5 * (a2[1] - a2[0])
@@ -45,18 +110,20 @@ def _image(ax, hf_axes, values, title, cmap="RdBu_r", symmetric=True):
         )
     else:
         im = ax.pcolormesh(a1, a2, values.T, shading="auto", cmap=cmap, **kwargs)
-    ax.set_xlabel(r"$\alpha_1$")
-    ax.set_ylabel(r"$\alpha_2$")
-    ax.set_title(title, fontsize=9)
-    ax.set_aspect("equal")
-    ax.figure.colorbar(im, ax=ax, shrink=0.8)
+    bar = ax.figure.colorbar(im, ax=ax, shrink=0.8)
+    if unit:
+        bar.set_label(unit)
+    return im
 
 
 def plot_height_functions(hf: HeightFunctions, component: int = 0, title: str = ""):
     """Figure of one body component: curl :math:`dL`, total :math:`DA`, line densities.
 
-    Panels: :math:`dL`, :math:`DA`, the direction-averaged line density, and the largest
-    even part over directions.
+    Panels (a)–(d): :math:`dL`, :math:`DA`, the direction-averaged line density, and the
+    largest even part over directions. Round-off is drawn as zero: the area densities below
+    :data:`NOISE` of the largest of the two, the line densities below :data:`NOISE` of the
+    1-form :math:`L`'s largest entry (both vanish exactly for a reversible system, whose
+    panels then say so).
 
     Parameters
     ----------
@@ -77,20 +144,25 @@ def plot_height_functions(hf: HeightFunctions, component: int = 0, title: str = 
     fig = Figure(figsize=(17, 4), layout="constrained")
     axes = fig.subplots(1, 4)
     axes_ = (hf.alpha1, hf.alpha2)
-    _image(axes[0], axes_, hf.curl[..., component], rf"curl $dL_{{{c}}}$ (area density)")
-    _image(axes[1], axes_, hf.total[..., component], rf"$DA_{{{c}}} = dL + [L_1, L_2]$")
-    _image(
-        axes[2],
-        axes_,
-        hf.mean_line_density[..., component],
-        rf"mean line density $\bar N_{{{c}}}$",
+    area_unit, line_unit = _UNITS[component]
+    # One scale per kind of density: round-off of a quantity that vanishes (the line density
+    # of a reversible system) is compared with the size of its non-zero counterpart.
+    area = max(np.max(np.abs(hf.curl[..., component])), np.max(np.abs(hf.total[..., component])))
+    line = np.max(np.abs(hf.linear[..., component, :]))
+    panels = (
+        (hf.curl, rf"curl $dL_{{{c}}}$ (area density)", area_unit, area),
+        (hf.total, rf"$DA_{{{c}}} = dL + [L_1, L_2]$", area_unit, area),
+        (hf.mean_line_density, rf"mean line density $\bar N_{{{c}}}$", line_unit, line),
+        (
+            np.max(hf.even, axis=-2),
+            rf"even part: largest $E_{{{c}}}(\alpha, e_\phi)$ over $\phi$",
+            line_unit,
+            line,
+        ),
     )
-    _image(
-        axes[3],
-        axes_,
-        np.max(hf.even[..., component], axis=-1),
-        rf"$\max_\phi E_{{{c}}}(\alpha, e_\phi)$",
-    )
+    for ax, (values, text, unit, scale) in zip(axes, panels, strict=True):
+        draw_map(ax, axes_, values[..., component], text, unit=unit, scale=scale)
+    label_panels(axes)
     if title:
         fig.suptitle(title)
     return fig
@@ -200,20 +272,32 @@ def plot_fan_maps(fan, alpha1, alpha2, title: str = ""):
     axes = fig.subplots(rows, cols)
     axes = np.atleast_1d(axes).ravel()
     axes_ = (np.asarray(alpha1), np.asarray(alpha2))
-    _image(axes[0], axes_, maps.n_sectors, "number of sectors", cmap="viridis", symmetric=False)
+    lo, hi = int(maps.n_sectors.min()), int(maps.n_sectors.max())
+    counts = f"{lo} everywhere" if lo == hi else f"{lo} to {hi}"
+    draw_map(
+        axes[0],
+        axes_,
+        maps.n_sectors,
+        f"number of sectors ({counts})",
+        cmap="viridis",
+        symmetric=False,
+        unit="cones",
+    )
     for code in range(n_codes):
         bits = np.array([(code >> j) & 1 for j in range(n_asym)], dtype=bool)
         label = pattern_label(bits) if n_asym else "reversible (one pattern)"
-        _image(
+        draw_map(
             axes[code + 1],
             axes_,
             maps.fractions[..., code],
             f"{label}: fraction of directions",
             cmap="magma",
             symmetric=False,
+            unit="fraction of directions",
         )
     for ax in axes[n_pan:]:
         ax.set_visible(False)
+    label_panels(axes)
     if title:
         fig.suptitle(title)
     return fig
