@@ -35,9 +35,10 @@ import itertools
 import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
+
+from analysis.files import atomic_write
 
 __all__ = ["SweepError", "SweepInterrupted", "SweepTable", "sweep"]
 
@@ -131,7 +132,8 @@ class SweepTable:
             writer.writerow([_csv_cell(v) for v in row])
         text = buffer.getvalue()
         if path is not None:
-            Path(path).write_text(text)
+            with atomic_write(path) as f:
+                f.write(text)
         return text
 
 

@@ -50,6 +50,7 @@ from pathlib import Path
 import numpy as np
 import scipy.io
 
+from analysis.files import atomic_path
 from finsler import check_locomotor
 from finsler.validation import as_float_array, as_int, as_positive_scalar
 from systems import FRAMES, LinkChain, ScaledDrag, ViscousDrag
@@ -343,7 +344,8 @@ def export_mat(path, system, axes, gait=None, metric_axes=None, trajectory=None,
     data = {"s": s}
     if gait is not None:
         data["p"] = gait_struct(gait, n_samples, trajectory)
-    scipy.io.savemat(path, data, oned_as="column", do_compression=True)
+    with atomic_path(path, what="the .mat file") as tmp:
+        scipy.io.savemat(tmp, data, oned_as="column", do_compression=True)
     return path
 
 

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure  # no pyplot: no backend switch, no global figure state
 
+from analysis.files import atomic_path, atomic_write
 from analysis.joint_limits import default_joint_limit
 from analysis.optimal.optimize import optimize_gait
 from analysis.optimal.problem import interval_integrands
@@ -64,7 +65,8 @@ def _profile(path):
     axes[1].set_ylabel("d / f: first-order x-displacement per Finsler length")
     axes[1].legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
 
 
 def main(argv=None):
@@ -79,7 +81,8 @@ def main(argv=None):
     ]
     rows = one_dimensional_table(scaled_two_link(), "scaled_two_link")
     rows += one_dimensional_table(viscous_two_link(), "viscous_two_link")
-    (out / "table_1d.md").write_text("\n".join(header + rows) + "\n")
+    with atomic_write(out / "table_1d.md") as f:
+        f.write("\n".join(header + rows) + "\n")
     print("\n".join(header + rows))
     _profile(out / "profile_1d.png")
     cases = {

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure  # no pyplot: no backend switch, no global figure state
 
+from analysis.files import atomic_path
 from analysis.optimal.result import OptimalGait
 
 __all__ = ["plot_optimal_gait"]
@@ -102,5 +103,6 @@ def plot_optimal_gait(result: OptimalGait, path, title: str = ""):
     if title:
         fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     return fig

@@ -27,6 +27,7 @@ from scipy.integrate import simpson
 
 from analysis import FourierGait, SineGait, WaypointGait, motility, net_displacement, trajectory
 from analysis.cost import gait_cost
+from analysis.files import atomic_path, atomic_write
 from analysis.output.plots import (
     label_panels,
     pattern_label,
@@ -580,11 +581,13 @@ def write_claims(path, claims, rows):
     out += ["", "## Where the paper's words disagree with its equations or figures", ""]
     out += [f"- **{c.where}**: {c.paper} — {c.verdict}." for c in flagged]
     out.append("")
-    Path(path).write_text("\n".join(out), encoding="utf-8")
+    with atomic_write(path, encoding="utf-8") as f:
+        f.write("\n".join(out))
 
 
 def _save(fig, path):
-    fig.savefig(path, dpi=120, metadata={"Software": None})
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=120, format=Path(path).suffix[1:], metadata={"Software": None})
     return path
 
 

@@ -31,6 +31,7 @@ import numpy as np  # noqa: E402
 from matplotlib.patches import Wedge  # noqa: E402
 
 from analysis import SineGait, WaypointGait, net_displacement  # noqa: E402
+from analysis.files import atomic_path, atomic_write  # noqa: E402
 from analysis.height import fan_grid, height_functions  # noqa: E402
 from analysis.local_optimizer import gait_objective, local_optimize, turning_number  # noqa: E402
 from analysis.optimal import optimize_gait  # noqa: E402
@@ -87,7 +88,8 @@ START_GAITS = (
 
 def _save(fig, path):
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
     return path
 
@@ -545,7 +547,8 @@ def write_results(path, cfg, fan, heights, asym, optimal, check, taylor):
         f"| {r['waves']} | {r['slope']:g} | {r['dx']:.6f} | {r['taylor']:.6f} | {r['dx'] / r['taylor']:.4f} | {r['corrected']:.4f} |"
         for r in taylor
     ]
-    path.write_text("\n".join(L) + "\n")
+    with atomic_write(path) as f:
+        f.write("\n".join(L) + "\n")
     return path
 
 
@@ -692,7 +695,8 @@ def write_claims(path, claims, cfg):
         "|---|---|---|",
     ]
     L += [f"| {c} | {m} | {v} |" for c, m, v in claims]
-    path.write_text("\n".join(L) + "\n")
+    with atomic_write(path) as f:
+        f.write("\n".join(L) + "\n")
     return path
 
 

@@ -112,3 +112,42 @@ def test_targets_that_cannot_be_written(tmp_path):
     with pytest.raises(WriteError, match=r"cannot write the table '.*x\.csv'"):
         check_target(tmp_path / "no" / "x.csv", what="the table")
     assert listing(tmp_path) == []
+
+
+def _full_disk(real):
+    """A writer that writes part of its file, then fails as a full disk does."""
+
+    def write(path, *args, **kwargs):
+        with open(path, "wb") as f:
+            f.write(b"partial")
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    return write
+
+
+@pytest.mark.parametrize("writer", ["export_mat", "to_csv", "plot_optimal_gait_path"])
+def test_library_writers_leave_nothing_on_a_full_disk(tmp_path, monkeypatch, writer):
+    """Each of the package's own writers goes through analysis.files."""
+    import scipy.io
+    from matplotlib.figure import Figure as MplFigure
+
+    from analysis import optimize_gait
+    from analysis.output.optimal_figures import plot_optimal_gait
+    from analysis.sweep import sweep
+    from analysis.sysplotter import export_mat
+    from systems import purcell, scaled_two_link
+
+    if writer == "export_mat":
+        monkeypatch.setattr(scipy.io, "savemat", _full_disk(scipy.io.savemat))
+        call = lambda: export_mat(tmp_path / "s.mat", scaled_two_link(), [np.linspace(-1, 1, 5)])  # noqa: E731
+    elif writer == "to_csv":
+        table = sweep(lambda a: {"value": a}, {"a": [1.0, 2.0]}, progress=False)
+        monkeypatch.setattr(os, "replace", _full_disk(os.replace))
+        call = lambda: table.to_csv(tmp_path / "t.csv")  # noqa: E731
+    else:
+        result = optimize_gait(purcell(), "displacement", grid=12, refine=False)
+        monkeypatch.setattr(MplFigure, "savefig", lambda self, path, **kw: _full_disk(None)(path))
+        call = lambda: plot_optimal_gait(result, tmp_path / "o.png")  # noqa: E731
+    with pytest.raises(WriteError, match="No space left"):
+        call()
+    assert listing(tmp_path) == []
