@@ -68,11 +68,12 @@ class GaitCost:
 def _cost(system, gait, rtol, reversed_cost=None):
     sol = solve_gait(system, gait, rtol)
     w = sol.node_weights
-    power = np.maximum(sol.power, 0.0)  # rounding can leave -1e-20 where P = 0
-    energy = float(np.sum(w * power))
     # F from the metric (P^(1/d), scaled so that it neither under- nor overflows), not sqrt(P).
     finsler = system.metric.norm(*gait.state(sol.node_times.ravel())).reshape(w.shape)
     length = float(np.sum(w * finsler))
+    # Energy = sum of w P = sum of (w F) F^(d-1): w F is O(1) whatever the period, so the
+    # energy of very fast or very slow gaits neither overflows nor underflows on the way.
+    energy = float(np.sum((w * finsler) * finsler ** (system.homogeneity - 1)))
     g = sol.displacement
     distance = float(np.hypot(g[0], g[1]))
     moved = distance > 10.0 * sol.error_estimate + 1e-14 * sol.scale

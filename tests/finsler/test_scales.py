@@ -63,3 +63,10 @@ def test_metric_length_and_efficiency_do_not_depend_on_the_period(period):
     assert cost.efficiency == pytest.approx(ref.efficiency, rel=1e-10)
     assert cost.reversed.efficiency == pytest.approx(ref.reversed.efficiency, rel=1e-10)
     np.testing.assert_allclose(cost.displacement, ref.displacement, atol=1e-10)
+    # Energy of the same path scales as 1/T (P is 2-homogeneous in the rate, dt ~ T): E T and
+    # the cost of transport times T stay those of the period-2π gait, with nothing overflowing.
+    ref_period = SineGait(1.0).period
+    assert cost.energy * period == pytest.approx(ref.energy * ref_period, rel=1e-10)
+    assert cost.cost_of_transport * period == pytest.approx(
+        ref.cost_of_transport * ref_period, rel=1e-10
+    )
