@@ -11,7 +11,7 @@ find_python = $(shell for p in python$(1) $$(ls -d $${PYENV_ROOT:-$$HOME/.pyenv}
 FLOORS_PYTHON ?= $(call find_python,3.10)
 NEWEST_PYTHON ?= $(call find_python,3.13)
 
-.PHONY: demo paper test lint test-floors test-newest test-all bench clean
+.PHONY: demo paper test lint test-floors test-newest test-all bench docs clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -62,5 +62,19 @@ test-all: test test-floors test-newest
 bench: $(STAMP)
 	for f in benchmarks/bench_*.py; do $(PY) $$f || exit 1; done
 
+# The documentation site, in its own environment (the docs tools stay out of the one the
+# suite tests): Sphinx, warnings are errors; open docs/_build/html/index.html.
+.venv-docs/.installed: pyproject.toml
+	rm -rf .venv-docs
+	$(PYTHON) -m venv .venv-docs
+	.venv-docs/bin/python -m pip install --quiet --upgrade pip
+	.venv-docs/bin/python -m pip install --quiet -e ".[docs]"
+	touch $@
+
+docs: .venv-docs/.installed
+	rm -rf docs/_build docs/auto_gallery docs/api/generated
+	.venv-docs/bin/python -m sphinx -W --keep-going -q -b html docs docs/_build/html
+
 clean:
-	rm -rf $(VENV) .venv-floors .venv-newest out .pytest_cache .ruff_cache
+	rm -rf $(VENV) .venv-floors .venv-newest .venv-docs out .pytest_cache .ruff_cache \
+		docs/_build docs/auto_gallery docs/api/generated

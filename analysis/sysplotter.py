@@ -475,7 +475,7 @@ def read_connection(path):
     -------
     grids : list of ndarray
         The ``ndgrid`` arrays, one per shape variable.
-    A : ndarray, shape=[*grid, 3, m]
+    A : ndarray, shape=[\*grid, 3, m]
     """
     s = _load_s(path)
     try:
