@@ -63,7 +63,8 @@ bench: $(STAMP)
 	for f in benchmarks/bench_*.py; do $(PY) $$f || exit 1; done
 
 # The documentation site, in its own environment (the docs tools stay out of the one the
-# suite tests): Sphinx, warnings are errors; open docs/_build/html/index.html.
+# suite tests): Sphinx, warnings are errors; open docs/_build/html/index.html. Always a full
+# build, since Sphinx reports the warnings of unchanged pages only when it reads them.
 .venv-docs/.installed: pyproject.toml
 	rm -rf .venv-docs
 	$(PYTHON) -m venv .venv-docs
