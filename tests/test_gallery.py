@@ -4,8 +4,9 @@ Each script runs in a subprocess, as the docs build runs it, with ``FINSLER_GALL
 pointing at a temporary folder. The expected files are the ones each script's text promises
 (its figure, and for the trajectory its rerun recording); a figure is checked to be a PNG by
 its signature and a recording by rerun's file signature ("RRF2"), so an empty or half-written
-file fails. The scripts check their own numbers against closed forms where there is one (the
-inchworm's speed, a sector's linear map, the trajectory's endpoint against net_displacement).
+file fails. The scripts assert their own checks where there is an independent one: a sector's
+linear map against the body velocity, the trajectory's endpoint against net_displacement, no
+motion of a one-joint gait without direction-dependent drag (scallop theorem).
 """
 
 import os
@@ -27,7 +28,7 @@ EXPECTED = {
     "plot_04_height_functions.py": {"height_functions.png": PNG},
     "plot_05_optimal_gaits.py": {"optimal_gait.png": PNG},
     "plot_06_dask_sweep.py": {"sweep.png": PNG, "sweep.csv": b"drag_ratio,drag_bw_ratio,x"},
-    "plot_07_user_locomotor.py": {"inchworm.png": PNG},
+    "plot_07_user_locomotor.py": {"sided_bristles.png": PNG},
     "plot_08_minimum_perturbation.py": {"minimum_perturbation.png": PNG},
 }
 

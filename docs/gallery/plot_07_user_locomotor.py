@@ -1,13 +1,13 @@
 """
-A locomotor of your own
-=======================
+A drag model of your own
+========================
 
-An inchworm defined outside the packages: two feet on a telescoping body (shape = extension),
-each foot sliding ``backward`` times harder backward than forward. Only its dissipation is
-written; the exact body velocity, the drag pattern, the trajectory and the drawing follow. The
-feet alternately grip, so the worm moves forward whichever way its body changes length, at
-speed ``|alpha_dot| (backward - forward) / (2 (backward + forward))`` (both feet longitudinal:
-the two channels share the body's x velocity).
+A drag model defined outside the packages: bristles that make a link slide sideways more easily
+to its left than to its right (the lateral channel's forward and backward coefficients differ),
+with ordinary reversible longitudinal drag. Only its channel coefficients are written; the
+chain, its exact body velocity, the conformance check and every analysis follow. A two-link
+swimmer with this drag flapping its one joint drifts sideways, by an amount that grows with
+the left/right asymmetry; without asymmetry it goes nowhere (scallop theorem).
 """
 
 import os
@@ -17,59 +17,54 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from analysis import SineGait, trajectory
-from finsler import AbstractDissipativeLocomotor, ChannelDissipation
+from analysis import SineGait, net_displacement, trajectory
 from finsler.testing import check_system
+from systems import AbstractLinkDrag, LinkChain
 
 OUT = Path(os.environ.get("FINSLER_GALLERY_OUT", "out/gallery"))
 OUT.mkdir(parents=True, exist_ok=True)
 
 
 @dataclass(frozen=True)
-class GrippingInchworm(AbstractDissipativeLocomotor):
-    """Two feet at x = ∓(1 + alpha)/2 on the body axis, body frame at the midpoint."""
+class SidedBristles(AbstractLinkDrag):
+    """Per unit length: longitudinal 1; lateral ``left`` sliding to the left, ``right`` to the right."""
 
-    forward: float = 1.0
-    backward: float = 4.0
-    lateral: float = 2.0
-    shape_dim = 1
+    left: float = 2.0
+    right: float = 6.0
 
-    def dissipation(self, alpha):
-        """Channels: longitudinal tail and head foot, lateral tail and head foot."""
-        n = alpha.shape[0]
-        half = (1.0 + alpha[:, 0]) / 2
-        one, zero = np.ones(n), np.zeros(n)
-        body_map = np.array(
-            [[one, zero, zero], [one, zero, zero], [zero, one, -half], [zero, one, half]]
+    def channel_coefficients(self, length):
+        """Rows longitudinal, lateral, rotational; columns forward (rate >= 0), backward."""
+        rotational = 0.5 * (self.left + self.right) * length**3 / 12
+        return np.array(
+            [[length, length], [self.left * length, self.right * length], [rotational] * 2]
         )
-        shape_map = np.array([[-0.5 * one], [0.5 * one], [zero], [zero]])
-        forward = np.array([self.forward, self.forward, self.lateral, self.lateral])
-        backward = np.array([self.backward, self.backward, self.lateral, self.lateral])
-        return ChannelDissipation(body_map, shape_map, forward, backward)
-
-    def body_points(self, alpha):
-        """Tail foot, middle, head foot, in the body frame."""
-        half = (1.0 + np.asarray(alpha, dtype=float)[..., 0]) / 2
-        x = np.stack([-half, 0 * half, half], axis=-1)
-        return np.stack([x, 0 * x], axis=-1)
 
 
-worm = GrippingInchworm()
-print(check_system(worm))  # the conformance check: shapes, homogeneity, minimality, ...
+swimmer = LinkChain([0.5, 0.5], SidedBristles())
+print(check_system(swimmer))  # shapes, homogeneity, minimality of the dissipation, ...
+print("direction-dependent channels:", swimmer.direction_dependent)  # the two lateral ones
 
-gait = SineGait(amplitude=0.3, offset=0.2)
-run = trajectory(worm, gait, n_samples=201)
-speed = (worm.backward - worm.forward) / (2 * (worm.backward + worm.forward))
-closed_form = speed * 4 * 0.3  # integral of |alpha_dot| over one period = 4 * amplitude
-assert abs(run.g[-1, 0] - closed_form) < 1e-9
+ratios = np.linspace(1.0, 5.0, 9)
+drift = {
+    amplitude: [
+        net_displacement(LinkChain([0.5, 0.5], SidedBristles(2.0, 2.0 * r)), SineGait(amplitude))
+        for r in ratios
+    ]
+    for amplitude in (0.5, 1.0)
+}
+# Equal left and right drag is reversible: a one-joint gait goes nowhere (scallop theorem).
+assert all(np.abs(d[0]).max() < 1e-12 for d in drift.values())
 
-fig = Figure(figsize=(9, 3.2), layout="constrained")
-x_ax, grip_ax = fig.subplots(1, 2)
-x_ax.plot(run.t, run.g[:, 0], label="exact")
-x_ax.plot(run.t, speed * np.cumsum(np.abs(run.alpha_dot[:, 0]) * np.gradient(run.t)), "--")
-x_ax.set(xlabel="t", ylabel="x of the midpoint", title="forward both ways (dashed: closed form)")
-grip_ax.step(run.t, run.pattern[:, 0], label="tail foot slides backward")
-grip_ax.step(run.t, run.pattern[:, 1] + 0.02, label="head foot slides backward")
-grip_ax.set(xlabel="t", title="which foot slips backward (1) or grips", yticks=[0, 1])
-grip_ax.legend(fontsize=8)
-fig.savefig(OUT / "inchworm.png", dpi=90)
+fig = Figure(figsize=(10, 3.6), layout="constrained")
+path_ax, drift_ax = fig.subplots(1, 2)
+run = trajectory(swimmer, SineGait(1.0), n_samples=201)
+# x and theta stay at round-off level (printed below): the motion is sideways.
+path_ax.plot(run.t, run.g[:, 1])
+path_ax.set(xlabel="t", ylabel="y", title="body frame over one cycle, right/left = 3")
+for amplitude, values in drift.items():
+    drift_ax.plot(ratios, np.array(values)[:, 1], "o-", label=f"amplitude {amplitude} rad")
+drift_ax.set(xlabel="right / left lateral drag", ylabel="net y per cycle")
+drift_ax.set_title("sideways drift of a one-joint flap")
+drift_ax.legend(fontsize=8)
+fig.savefig(OUT / "sided_bristles.png", dpi=90)
+print(f"net displacement per cycle (right/left = 3): {run.g[-1].round(6)}")
