@@ -71,8 +71,11 @@ def _name(requirement):
 
 def _declared_floors():
     reqs = list(PYPROJECT["project"]["dependencies"])
-    for extra in PYPROJECT["project"]["optional-dependencies"].values():
-        reqs += extra
+    for name, extra in PYPROJECT["project"]["optional-dependencies"].items():
+        # The docs tools are installed only by `make docs` (newest releases, own environment),
+        # never by `make test-floors`, so their floors are not pinned there.
+        if name != "docs":
+            reqs += extra
     floors = {}
     for r in reqs:
         m = re.search(r">=\s*([0-9][0-9.]*)", r)
