@@ -73,9 +73,9 @@ bench: $(STAMP)
 	touch $@
 
 docs: .venv-docs/.installed
-	rm -rf docs/_build docs/auto_gallery docs/api/generated
+	rm -rf docs/_build docs/auto_gallery docs/api/generated docs/sg_execution_times.rst
 	.venv-docs/bin/python -m sphinx -W --keep-going -q -b html docs docs/_build/html
 
 clean:
 	rm -rf $(VENV) .venv-floors .venv-newest .venv-docs out .pytest_cache .ruff_cache \
-		docs/_build docs/auto_gallery docs/api/generated
+		docs/_build docs/auto_gallery docs/api/generated docs/sg_execution_times.rst

@@ -23,7 +23,6 @@ extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.autosummary",
     "sphinx.ext.mathjax",
-    "sphinx.ext.intersphinx",
     "numpydoc",
     "myst_parser",
     "sphinx_gallery.gen_gallery",
@@ -47,8 +46,6 @@ numpydoc_show_class_members = False  # autosummary lists them; avoids duplicate 
 numpydoc_class_members_toctree = False
 numpydoc_xref_param_type = False
 
-intersphinx_mapping = {}  # no network at build time: no external inventories
-
 # The gallery: each script runs once per build with quick settings; its figures appear below
 # its code, and `docs/gallery/*.py` are also run by tests/test_gallery.py.
 sphinx_gallery_conf = {
@@ -57,7 +54,7 @@ sphinx_gallery_conf = {
     "filename_pattern": r"/plot_",
     "ignore_pattern": r"/_",
     # The scripts save their figures (the project draws on matplotlib Figures, not pyplot):
-    # the scraper shows each file a code block wrote into the output folder.
+    # the scraper shows each figure a code block wrote into the output folder.
     "image_scrapers": ("gallery_scraper.saved_figures",),
     "matplotlib_animations": False,
     "download_all_examples": False,
@@ -65,6 +62,7 @@ sphinx_gallery_conf = {
     "abort_on_example_error": True,
     "within_subsection_order": "FileNameSortKey",
     "show_memory": False,
+    "write_computation_times": False,  # would write docs/sg_execution_times.rst
     "plot_gallery": "True",
 }
 
