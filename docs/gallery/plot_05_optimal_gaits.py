@@ -7,7 +7,9 @@ and of the scaled three-link swimmer (two joints: the convex relaxation on a coa
 quick settings). For two joints the figure shows the height function with the extracted loop,
 the relaxation's solution, the refined loop and the solver history; ``bound`` bounds the
 first-order efficiency of loops drawn on the grid, and ``gap_first_order`` is how far the
-gait found is from it.
+gait found is from it. With scales the most efficient gait is a short back-and-forth stroke
+(orientation ``"stroke"``), not a loop: scales let a stroke move the body both ways
+(docs/optimal.md).
 """
 
 import os
@@ -31,5 +33,6 @@ plot_optimal_gait(two_joints, OUT / "optimal_gait.png", title="scaled three-link
 print(
     f"three links: efficiency {two_joints.value:.4f} (first order "
     f"{two_joints.first_order_value:.4f}), bound {two_joints.bound:.4f}, "
-    f"gap {100 * two_joints.gap_first_order:.1f} %, certified: {two_joints.certified}"
+    f"gap {100 * two_joints.gap_first_order:.1f} %, certified: {two_joints.certified}, "
+    f"orientation: {two_joints.orientation}"
 )
