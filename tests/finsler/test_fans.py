@@ -123,8 +123,10 @@ def check_fan(system, alpha, fan, n_samples=4096):
     patterns = np.array([s.pattern for s in sectors])
     mid_patterns, definite = solver_patterns(system, alpha, 0.5 * (b[:-1] + b[1:]), True)
     np.testing.assert_array_equal(mid_patterns[definite], patterns[definite])
-    cone_maps = system.connection.cone_map(alpha, patterns)  # same maps, other batch: rounding
-    np.testing.assert_allclose(maps, cone_maps, rtol=0, atol=1e-14 * np.max(np.abs(cone_maps)))
+    # The same maps, solved in another batch: equal to rounding, which a nearly singular cone
+    # (a straight chain, α ~ 1e-14) amplifies a little (1.3e-14 of the largest entry seen).
+    cone_maps = system.connection.cone_map(alpha, patterns)
+    np.testing.assert_allclose(maps, cone_maps, rtol=0, atol=1e-13 * np.max(np.abs(cone_maps)))
     # Dense directions: the fan predicts the solver's pattern and body velocity everywhere
     # (directions within 1e-9 rad of a boundary, where both neighbours are right, skipped).
     phi = (np.arange(n_samples) + 0.5) * TWO_PI / n_samples
