@@ -24,7 +24,8 @@ import numpy as np
 from finsler import AbstractDissipativeLocomotor, ChannelDissipation, ChannelState, se2
 from finsler.validation import as_float_array
 
-from .drag import AbstractLinkDrag, ViscousDrag, link_channel_coefficients
+from .contacts import LinkPoints, check_drag
+from .drag import AbstractLinkDrag, CoulombDrag, ViscousDrag, link_channel_coefficients
 
 __all__ = ["FRAMES", "LinkChain"]
 
@@ -63,6 +64,12 @@ class LinkChain(AbstractDissipativeLocomotor):
         each link's channel coefficients are taken from it once, here.
     frame : {"com-mean", "centered", "tail", "head"} or int
         Body frame (see module docstring).
+    n_points : int, optional
+        Integrate the drag over this many Gauss–Legendre contact points per link instead of
+        the link's three channels (:class:`~systems.contacts.LinkPoints`): required for dry
+        friction (:class:`~systems.CoulombDrag`, default 32), optional for quadratic drag
+        models (two channels per point; with ``n_points >= 2`` the same dissipation as the
+        link channels for resistive-force models).
 
     Examples
     --------
@@ -75,6 +82,7 @@ class LinkChain(AbstractDissipativeLocomotor):
     link_lengths: np.ndarray
     drag: object = None
     frame: str | int = "com-mean"
+    n_points: int | None = None
 
     def __post_init__(self):
         lengths = as_float_array(self.link_lengths, "link_lengths")
@@ -88,12 +96,14 @@ class LinkChain(AbstractDissipativeLocomotor):
         lengths.setflags(write=False)
         n = lengths.size
         drag = ViscousDrag() if self.drag is None else self.drag
-        if isinstance(drag, AbstractLinkDrag):
+        if isinstance(drag, (AbstractLinkDrag, CoulombDrag)):
             drags = (drag,) * n
         elif isinstance(drag, Sequence) and not isinstance(drag, str):
             drags = tuple(drag)
-            if len(drags) != n or not all(isinstance(d, AbstractLinkDrag) for d in drags):
+            if len(drags) != n:
                 raise TypeError(f"drag must be an AbstractLinkDrag or a sequence of {n} of them")
+            for d in drags:
+                check_drag(d)
         else:
             raise TypeError(
                 f"drag must be an AbstractLinkDrag (e.g. ViscousDrag, ScaledDrag) or a "
@@ -108,9 +118,16 @@ class LinkChain(AbstractDissipativeLocomotor):
                 f"allowed; use at most {int((_MAX_FRAME_MAP_BYTES / 16) ** 0.5)} links"
             )
         phi_map, centre_map = self._frame_maps(*self._frame_spec(frame, lengths), lengths)
+        dry = any(isinstance(d, CoulombDrag) for d in drags)
+        n_points = 32 if dry and self.n_points is None else self.n_points
+        points = None if n_points is None else LinkPoints.of(drags, lengths, n_points)
         # [N, 3 channels, 2 sides] -> channel order: longitudinal, lateral, rotational.
+        # With contact points the link channels only carry the geometry (unit coefficients).
         coefficients = np.stack(
-            [link_channel_coefficients(d, L) for d, L in zip(drags, lengths, strict=True)]
+            [
+                np.ones((3, 2)) if dry else link_channel_coefficients(d, L)
+                for d, L in zip(drags, lengths, strict=True)
+            ]
         )
         forward = coefficients[:, :, 0].T.ravel()
         backward = coefficients[:, :, 1].T.ravel()
@@ -118,6 +135,8 @@ class LinkChain(AbstractDissipativeLocomotor):
         set_field(self, "link_lengths", lengths)
         set_field(self, "drag", drag)
         set_field(self, "frame", frame)
+        set_field(self, "n_points", n_points)
+        set_field(self, "_points", points)
         set_field(self, "_forward", forward)
         set_field(self, "_backward", backward)
         set_field(self, "_phi_map", phi_map)
@@ -201,11 +220,18 @@ class LinkChain(AbstractDissipativeLocomotor):
     @property
     def is_reversible(self) -> bool:
         """True when every channel's forward and backward coefficients are equal."""
-        return bool(np.all(self._forward == self._backward))
+        return self.direction_dependent.size == 0
+
+    @property
+    def homogeneity(self) -> int:
+        """2 for drag, 1 for dry friction (:class:`~systems.CoulombDrag`)."""
+        return 2 if self._points is None else self._points.contacts.homogeneity
 
     @property
     def direction_dependent(self) -> np.ndarray:
         """Indices of the direction-dependent channels, from the coefficients (no solve)."""
+        if self._points is not None:
+            return self._points.contacts.asymmetric
         return np.flatnonzero(self._forward != self._backward)
 
     def _body_geometry(self, alpha):
@@ -265,6 +291,9 @@ class LinkChain(AbstractDissipativeLocomotor):
     def channel_state(self, alpha, alpha_dot) -> ChannelState:
         """Channels at flat states ``[n, m]``, built directly (no ``shape_map``)."""
         c, s, qx, qy = self._body_geometry(alpha)
+        if self._points is not None:
+            link_rates = self._shape_rates(c, s, alpha_dot.T)
+            return self._points.state(self._body_map(c, s, qx, qy), link_rates)
         return ChannelState(
             self._body_map(c, s, qx, qy),
             self._shape_rates(c, s, alpha_dot.T),
@@ -272,15 +301,18 @@ class LinkChain(AbstractDissipativeLocomotor):
             self._backward,
         )
 
-    def dissipation(self, alpha) -> ChannelDissipation:
+    def dissipation(self, alpha):
         """Channels of every link at shapes ``alpha`` (``[n, m]``).
 
-        Channel order: longitudinal of links 0..N−1, then lateral, then rotational.
+        Channel order: longitudinal of links 0..N−1, then lateral, then rotational. With
+        ``n_points``: the tangential slips of every point (tail first), then the normal slips.
         """
         c, s, qx, qy = self._body_geometry(alpha)
         m = self.shape_dim
         unit = np.eye(m)[:, :, None] * np.ones(c.shape[1:])  # [m (direction), m, n]
         shape_map = np.stack([self._shape_rates(c, s, e) for e in unit], axis=1)
+        if self._points is not None:
+            return self._points.dissipation(self._body_map(c, s, qx, qy), shape_map)
         return ChannelDissipation(
             self._body_map(c, s, qx, qy), shape_map, self._forward, self._backward
         )
@@ -288,6 +320,8 @@ class LinkChain(AbstractDissipativeLocomotor):
     # ------------------------------------------------------------------ link-level results
     def link_velocities(self, alpha, alpha_dot, solver: str = "auto"):
         """Each link's twist in its own frame at the solution, ``shape=[..., N, 3]``."""
+        if self._points is not None:
+            raise TypeError("link_velocities needs link channels: this chain has contact points")
         rates = self.solve(alpha, alpha_dot, solver).rates
         n = self.n_links
         return np.stack([rates[..., :n], rates[..., n : 2 * n], rates[..., 2 * n :]], axis=-1)
@@ -298,10 +332,13 @@ class LinkChain(AbstractDissipativeLocomotor):
         Every link's longitudinal channel, direction-dependent or not (for a chain of scaled
         links, the :class:`~finsler.DragPattern` layout); computed block by block.
         """
-        return self.pattern(alpha, alpha_dot, solver, channels=np.arange(self.n_links))
+        links = np.arange(self.n_links) if self._points is None else self._points.first_points()
+        return self.pattern(alpha, alpha_dot, solver, channels=links)
 
     def __repr__(self):
         return (
             f"LinkChain(link_lengths={self.link_lengths.tolist()}, drag={self.drag!r}, "
-            f"frame={self.frame!r})"
+            f"frame={self.frame!r}"
+            + ("" if self._points is None else f", n_points={self.n_points}")
+            + ")"
         )

@@ -5,7 +5,8 @@ link, positive toward its head), lateral (across it, positive to its left) and r
 (its angular velocity). A drag model is an :class:`AbstractLinkDrag`: its one primitive,
 :meth:`~AbstractLinkDrag.channel_coefficients`, gives the (forward, backward) coefficient of
 each channel for a link of a given length; :class:`~systems.LinkChain` asks every link's model
-once, at construction, and knows nothing else about drag. Resistive-force theory per unit
+once, at construction, and knows nothing else about drag. :class:`CoulombDrag` is dry
+friction, rate-independent, integrated over contact points instead (docs/friction.md). Resistive-force theory per unit
 length (sysplotter's low-Reynolds model) gives ``(L·forward, L·backward)`` longitudinally,
 ``L·lateral`` laterally and ``lateral·L³/12`` rotationally: :class:`ViscousDrag` and
 :class:`ScaledDrag`. ``docs/dissipation.md`` shows how to add a model.
@@ -19,9 +20,16 @@ from typing import final
 
 import numpy as np
 
-from finsler.validation import as_positive_scalar
+from finsler.friction import LAWS
+from finsler.validation import as_positive_scalar, check_choice
 
-__all__ = ["AbstractLinkDrag", "ScaledDrag", "ViscousDrag", "link_channel_coefficients"]
+__all__ = [
+    "AbstractLinkDrag",
+    "CoulombDrag",
+    "ScaledDrag",
+    "ViscousDrag",
+    "link_channel_coefficients",
+]
 
 
 class AbstractLinkDrag(abc.ABC):
@@ -137,3 +145,39 @@ class ScaledDrag(AbstractLinkDrag):
     def channel_coefficients(self, length: float):
         """``[[L·forward, L·backward], [L·lateral]*2, [lateral·L³/12]*2]``."""
         return _resistive(length, self.forward, self.backward, self.lateral)
+
+
+@final
+@dataclass(frozen=True)
+class CoulombDrag:
+    """Dry (Coulomb) friction per unit length: rate-independent, ``F = P`` (docs/friction.md).
+
+    Not an :class:`AbstractLinkDrag` (it has no quadratic channels): bodies integrate it over
+    contact points (:class:`~systems.LinkChain` with ``n_points``, :class:`~systems.CurvatureBody`).
+    The defaults are Hu, Nirody, Scott & Shelley's milk-snake coefficients
+    (PNAS 106(25):10081, 2009) on a unit weight per unit length.
+
+    Parameters
+    ----------
+    forward : float
+        Friction coefficient × weight per unit length for tangential slip toward the head, > 0.
+    backward : float
+        The same for slip toward the tail, > 0.
+    lateral : float
+        The same for normal (sideways) slip, > 0.
+    law : {"associated", "hu"}
+        ``"associated"``: maximum dissipation, density ``sqrt((mu± u_t)² + (lateral u_n)²)``
+        minimised over the body velocity; ``"hu"``: Hu et al.'s law
+        ``f = -[mu± (û·t̂) t̂ + lateral (û·n̂) n̂]`` with force and moment balance
+        (see :mod:`finsler.friction`).
+    """
+
+    forward: float = 0.11
+    backward: float = 0.14
+    lateral: float = 0.20
+    law: str = "associated"
+
+    def __post_init__(self):
+        for name in ("forward", "backward", "lateral"):
+            object.__setattr__(self, name, as_positive_scalar(getattr(self, name), name))
+        check_choice(self.law, "law", LAWS)

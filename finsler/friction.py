@@ -1,0 +1,707 @@
+r"""Rate-independent (dry, Coulomb) friction at weighted contact points (docs/math.md §8).
+
+A body touches the ground at ``K`` contact points. At a batch of states, contact ``k`` slides
+with tangential slip :math:`a_k = t_k\cdot\xi + a_k^0` (along the body, positive toward the
+head) and normal slip :math:`b_k = n_k\cdot\xi + b_k^0` (positive to the body's left), where
+:math:`\xi` is the body velocity and :math:`a^0, b^0` the slips due to shape change. Each
+contact carries coefficients that already include its quadrature weight (friction coefficient
+× weight per unit length × length element): :math:`\mu^+_k` (forward, :math:`a \ge 0`),
+:math:`\mu^-_k` (backward) and :math:`\lambda_k` (lateral).
+
+Two friction laws (:data:`LAWS`):
+
+``"associated"`` (maximum dissipation)
+    :math:`D_k = \sqrt{(\mu^\pm_k a_k)^2 + (\lambda_k b_k)^2}`, the support function of the
+    convex set :math:`C_k` made of two half-ellipses; :math:`D = \sum_k D_k` is convex and
+    positively 1-homogeneous in :math:`(\xi, \dot\alpha)`, and the body velocity is its
+    minimiser (sticking contacts, at zero slip, are part of the solution). The power is
+    :math:`P = D(\xi^*)` and the Finsler norm :math:`F = P`.
+``"hu"`` (Hu et al. 2009)
+    the force on contact ``k`` is :math:`-(\mu^\pm_k a_k, \lambda_k b_k)/\lVert(a_k, b_k)\rVert`
+    in its (tangent, normal) frame; the body velocity solves force and moment balance. It has
+    no potential: the "dissipation" reported is the dissipated power
+    :math:`\sum_k (\mu^\pm_k a_k^2 + \lambda_k b_k^2)/\lVert(a_k, b_k)\rVert`, 1-homogeneous
+    but not necessarily convex, and not minimised by the balance solution.
+
+The solvers (:class:`ContactState`) are batched over states, with no per-state optimiser.
+"Exact" means: converged to rounding, with the optimality conditions checked at the answer and
+their relative residual reported (:attr:`FrictionSolution.residual`, typically 1e-15 to 1e-13);
+a state whose residual exceeds :data:`RESIDUAL_TOL` is flagged (``converged`` False), and
+:meth:`ContactState.minimize` (the path every analysis takes) raises
+:class:`FrictionSolverError` naming it instead of returning a number.
+
+Associated law
+    1. smoothing continuation: damped Newton (Armijo on the objective) on
+       :math:`\sum_k\sqrt{D_k^2 + \varepsilon^2}` for :math:`\varepsilon` from 1e-2 down to
+       1e-12 of the state's slip scale, started at a weighted least-squares velocity;
+    2. polishing, either all contacts sliding (Newton on the unsmoothed :math:`D`, which is
+       smooth there), or a set ``S`` of sticking contacts (slip below 1e-6 of the largest):
+       :math:`\xi` restricted to zero slip on ``S`` (a line for one contact, a point when
+       ``S`` fixes a rigid piece of the body), and Newton on that line;
+    3. certificate: the subgradient condition :math:`0 \in \sum_k J_k^\top \partial D_k`,
+       with the exact gradients of the sliding contacts and, for the sticking ones, the
+       forces of the smoothed problem corrected by the least-norm change that balances them;
+       the residual is the larger of the relative force/moment imbalance (per body
+       component, relative to the sum of the absolute contributions) and the excess of the
+       sticking forces over their friction sets (gauge − 1).
+Hu law
+    Newton on the three balance equations (line search on the squared imbalance), started at
+    the associated solution; the residual is the relative imbalance. Where no pure-sliding
+    balance exists (a contact would have to stick, e.g. with few contacts), Newton cannot
+    converge and the state is flagged.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import final
+
+import numpy as np
+
+from ._linalg import SYM_INDEX, sym_matvec, sym_solve
+from .dissipation import (
+    SOLVERS,
+    AbstractDissipation,
+    AbstractDissipationState,
+    DissipationMinimum,
+    UndeterminedBodyVelocity,
+    _undetermined,
+)
+from .validation import check_choice
+
+__all__ = [
+    "LAWS",
+    "RESIDUAL_TOL",
+    "ContactDissipation",
+    "ContactState",
+    "FrictionSolution",
+    "FrictionSolverError",
+]
+
+LAWS = ("associated", "hu")
+
+# A state is converged when its optimality residual is below this (measured residuals of
+# converged states are 1e-16 to 1e-13, tests/test_friction.py).
+RESIDUAL_TOL = 1e-10
+# The fast path (all contacts sliding) is accepted below this residual; the others are
+# solved again with smoothing continuation and sticking candidates.
+_FAST_TOL = 1e-13
+# Smoothing levels of the continuation, relative to the state's slip scale.
+_EPSILONS = (1e-2, 1e-4, 1e-6, 1e-8, 1e-10, 1e-12)
+_NEWTON_STEPS = 30
+# States solved together: every [K, block] temporary stays in cache (200 contacts: 400 kB).
+_BLOCK = 256
+# A contact whose slip is below this fraction of the largest slip is a sticking candidate.
+_STICK_REL = 1e-6
+
+
+class FrictionSolverError(RuntimeError):
+    """The friction solver did not reach its optimality tolerance at some states.
+
+    Attributes
+    ----------
+    indices : ndarray of int
+        Flat indices (within the solved block) of the failed states.
+    residual : ndarray
+        Their optimality residuals.
+    """
+
+    def __init__(self, law, indices, residual, total):
+        self.indices, self.residual = np.asarray(indices), np.asarray(residual)
+        hint = (
+            "no pure-sliding force balance exists there (a contact would have to stick); "
+            "use law='associated' or more contact points"
+            if law == "hu"
+            else "the optimality conditions could not be certified"
+        )
+        super().__init__(
+            f"friction law {law!r}: {self.indices.size} of {total} state(s) did not converge "
+            f"(first: index {self.indices[0]}, residual {self.residual[0]:.2e} > "
+            f"{RESIDUAL_TOL:.0e}); {hint}"
+        )
+
+
+@final
+@dataclass(frozen=True)
+class FrictionSolution:
+    """The friction solver's answer at a flat batch of ``N`` states (``K`` contacts).
+
+    Attributes
+    ----------
+    body_velocity : ndarray, shape=[3, N]
+    tangential, normal : ndarray, shape=[K, N]
+        Slips of every contact at the solution.
+    power : ndarray, shape=[N]
+        Dissipated power (``D(ξ*)`` for the associated law).
+    residual : ndarray, shape=[N]
+        Relative optimality residual (see :mod:`finsler.friction`).
+    converged : ndarray of bool, shape=[N]
+        ``residual <= RESIDUAL_TOL``.
+    sticking : ndarray of bool, shape=[K, N]
+        Contacts treated as sticking (zero slip) by the certificate.
+    """
+
+    body_velocity: np.ndarray
+    tangential: np.ndarray
+    normal: np.ndarray
+    power: np.ndarray
+    residual: np.ndarray
+    converged: np.ndarray
+    sticking: np.ndarray
+
+
+def _check_contact_coefficients(values, n_contacts):
+    out = []
+    for name, c in zip(("forward", "backward", "lateral"), values, strict=True):
+        c = np.asarray(c, dtype=float)
+        if c.shape != (n_contacts,):
+            raise ValueError(f"{name} must have shape ({n_contacts},), got {c.shape}")
+        if not np.all(np.isfinite(c)) or np.any(c <= 0):
+            raise ValueError(f"{name} contact coefficients must be finite and > 0")
+        out.append(c)
+    return out
+
+
+def _slips(tm, t0, xi):
+    """Slips ``[K, N]`` of maps ``tm [K, 3, N]`` at body velocities ``xi [3, N]``."""
+    return tm[:, 0] * xi[0] + tm[:, 1] * xi[1] + tm[:, 2] * xi[2] + t0
+
+
+def _packed_outer(x, y, w):
+    """Packed ``sum_k w_k (x_k y_kᵀ + y_k x_kᵀ) / 2`` for ``x, y [K, 3, N]``, ``w [K, N]``."""
+    return np.stack(
+        [
+            0.5 * np.einsum("kn,kn,kn->n", w, x[:, i], y[:, j])
+            + 0.5 * np.einsum("kn,kn,kn->n", w, y[:, i], x[:, j])
+            for i, j in SYM_INDEX
+        ]
+    )
+
+
+def _packed_eigh(m):
+    """Eigen-decomposition of packed symmetric ``m [6, n]``: ``([n, 3], [n, 3, 3])``."""
+    full = np.empty((m.shape[1], 3, 3))
+    for q, (i, j) in enumerate(SYM_INDEX):
+        full[:, i, j] = full[:, j, i] = m[q]
+    return np.linalg.eigh(full)
+
+
+@dataclass(frozen=True)
+class _Contacts:
+    """One flat batch of contact problems (batch-last), with their derivatives."""
+
+    tm: np.ndarray  # [K, 3, n]
+    nm: np.ndarray  # [K, 3, n]
+    t0: np.ndarray  # [K, n]
+    n0: np.ndarray  # [K, n]
+    forward: np.ndarray  # [K]
+    backward: np.ndarray  # [K]
+    lateral: np.ndarray  # [K]
+
+    def take(self, keep):
+        return _Contacts(
+            self.tm[:, :, keep],
+            self.nm[:, :, keep],
+            self.t0[:, keep],
+            self.n0[:, keep],
+            self.forward,
+            self.backward,
+            self.lateral,
+        )
+
+    def slips(self, xi):
+        return _slips(self.tm, self.t0, xi), _slips(self.nm, self.n0, xi)
+
+    def mu(self, a):
+        return np.where(a >= 0, self.forward[:, None], self.backward[:, None])
+
+    def densities(self, a, b, eps=0.0):
+        """``sqrt((mu a)² + (lambda b)² + eps²)`` per contact, ``[K, n]``."""
+        lam = self.lateral[:, None]
+        return np.sqrt((self.mu(a) * a) ** 2 + (lam * b) ** 2 + eps**2)
+
+    def value(self, xi, eps=0.0):
+        a, b = self.slips(xi)
+        return np.sum(self.densities(a, b, eps), axis=0)
+
+    def forces(self, a, b, d):
+        """Gradients ``(mu² a, lambda² b) / d`` of the densities (the friction forces, negated)."""
+        lam = self.lateral[:, None]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return self.mu(a) ** 2 * a / d, lam**2 * b / d
+
+    def assemble(self, za, zb):
+        """``sum_k J_kᵀ z_k``, ``[3, n]``, and the sum of absolute contributions."""
+        parts = self.tm * za[:, None] + self.nm * zb[:, None]  # [K, 3, n]
+        return parts.sum(axis=0), np.abs(parts).sum(axis=0)
+
+    def hessian(self, a, b, d, mask=1.0):
+        """Packed Hessian ``[6, n]`` of the (smoothed) objective with densities ``d``.
+
+        ``mask`` (``[K, n]``, 0 or 1) keeps only some contacts' terms.
+        """
+        mu2, lam2 = self.mu(a) ** 2, self.lateral[:, None] ** 2
+        ga, gb = mu2 * a / d, lam2 * b / d
+        haa, hbb, hab = (mask * (mu2 - ga**2) / d, mask * (lam2 - gb**2) / d, -mask * ga * gb / d)
+        t, n = self.tm, self.nm
+        return _packed_outer(t, t, haa) + _packed_outer(n, n, hbb) + 2.0 * _packed_outer(t, n, hab)
+
+    def gauge(self, za, zb):
+        """Gauge of forces in the friction sets (<= 1 inside)."""
+        mu = np.where(za >= 0, self.forward[:, None], self.backward[:, None])
+        return np.hypot(za / mu, zb / self.lateral[:, None])
+
+    def base(self):
+        """Weighted least-squares velocity: the minimiser of sum (mu^+ a)² + (lambda b)²."""
+        w_t, w_n = self.forward[:, None] ** 2, self.lateral[:, None] ** 2
+        m = _packed_outer(self.tm, self.tm, w_t * np.ones_like(self.t0)) + _packed_outer(
+            self.nm, self.nm, w_n * np.ones_like(self.n0)
+        )
+        rhs = np.einsum("kin,kn->in", self.tm, w_t * self.t0) + np.einsum(
+            "kin,kn->in", self.nm, w_n * self.n0
+        )
+        return -sym_solve(m, rhs), m
+
+
+def _newton(p, xi, eps, tol, steps=_NEWTON_STEPS):
+    """Damped Newton on the objective smoothed by ``eps [n]`` (0: unsmoothed), from ``xi``.
+
+    Stops per state when the relative force balance is below ``tol`` or no step decreases
+    the objective; returns the new iterate (a copy).
+    """
+    xi = xi.copy()
+    active = np.arange(xi.shape[1])
+    tiny = np.finfo(float).tiny
+    for _ in range(steps):
+        q = p.take(active)
+        x, e = xi[:, active], eps[active]
+        a, b = q.slips(x)
+        d = np.maximum(q.densities(a, b, e), tiny)
+        grad, size = q.assemble(*q.forces(a, b, d))
+        balanced = np.max(np.abs(grad) / np.maximum(size, tiny), axis=0) <= tol
+        step = -sym_solve(q.hessian(a, b, d), grad)
+        slope = np.sum(grad * step, axis=0)
+        f0 = d.sum(axis=0)
+        t = np.ones(x.shape[1])
+        pending = ~balanced & (slope < 0)
+        # Rounding slack: near the minimum the decrease is below the objective's rounding.
+        slack = 8 * np.finfo(float).eps * f0
+        for _ in range(40):
+            ok = q.value(x + t * step, e) <= f0 + 1e-4 * t * slope + slack
+            pending &= ~ok
+            if not pending.any():
+                break
+            t = np.where(pending, 0.5 * t, t)
+        stalled = pending | ~(slope < 0)
+        move = ~balanced & ~stalled
+        xi[:, active] = np.where(move, x + t * step, x)
+        active = active[move]
+        if active.size == 0:
+            break
+    return xi
+
+
+def _polish_sliding(p, xi):
+    """A few Newton steps on the unsmoothed objective (smooth where every contact slides)."""
+    for _ in range(3):
+        a, b = p.slips(xi)
+        d = p.densities(a, b)
+        if np.any(d == 0):
+            break
+        grad, _ = p.assemble(*p.forces(a, b, d))
+        xi = xi - np.nan_to_num(sym_solve(p.hessian(a, b, d), grad))
+    return xi
+
+
+def _polish_sticking(p, xi, stick):
+    """Minimise over the body velocities at which the contacts ``stick [K, n]`` do not slip."""
+    w = stick.astype(float)
+    m = _packed_outer(p.tm, p.tm, w) + _packed_outer(p.nm, p.nm, w)
+    rhs = np.einsum("kin,kn->in", p.tm, w * p.t0) + np.einsum("kin,kn->in", p.nm, w * p.n0)
+    vals, vecs = _packed_eigh(m)
+    rank_tol = 1e-10 * vals[:, -1:]
+    inv = np.where(vals > rank_tol, 1.0 / np.where(vals > rank_tol, vals, 1.0), 0.0)
+    pinv = np.einsum("nij,nj,nkj->nik", vecs, inv, vecs)
+    xi_p = -np.einsum("nij,jn->in", pinv, rhs)
+    # One free direction when the sticking set has rank 2 (one point): the smallest eigenvector.
+    free = vals[:, 0] <= rank_tol[:, 0]
+    e = vecs[:, :, 0].T * free
+    tau = np.einsum("in,in->n", xi - xi_p, e)
+    slide = ~stick
+    for _ in range(_NEWTON_STEPS):
+        x = xi_p + tau * e
+        a, b = p.slips(x)
+        d = np.where(slide, p.densities(a, b), 1.0)
+        za, zb = p.forces(a, b, d)
+        grad, _ = p.assemble(np.where(slide, za, 0.0), np.where(slide, zb, 0.0))
+        h = p.hessian(a, b, d, slide.astype(float))
+        g1 = np.einsum("in,in->n", grad, e)
+        h1 = np.einsum("in,in->n", e, sym_matvec(h, e))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            dtau = np.where(free & (h1 > 0), -g1 / h1, 0.0)
+        if np.all(np.abs(dtau) <= 1e-16 * (np.abs(tau) + 1e-300)):
+            break
+        tau = tau + dtau
+    return xi_p + tau * e, pinv
+
+
+def _certificate(p, xi, stick, z_stick, pinv):
+    """Relative optimality residual ``[n]`` of ``xi`` with sticking set ``stick [K, n]``."""
+    a, b = p.slips(xi)
+    d = p.densities(a, b)
+    za, zb = p.forces(a, b, d)
+    if z_stick is not None:
+        za = np.where(stick, z_stick[0], za)
+        zb = np.where(stick, z_stick[1], zb)
+    total, _ = p.assemble(za, zb)
+    if pinv is not None:
+        # Least-norm change of the sticking forces that balances the total: J_S pinv(M) r.
+        y = -np.einsum("nij,jn->in", pinv, total)
+        za = za + np.where(stick, _slips(p.tm, 0.0, y), 0.0)
+        zb = zb + np.where(stick, _slips(p.nm, 0.0, y), 0.0)
+    total, size = p.assemble(za, zb)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        balance = np.max(np.abs(total) / np.where(size > 0, size, 1.0), axis=0)
+        excess = np.max(np.where(stick, p.gauge(za, zb) - 1.0, 0.0), axis=0, initial=0.0)
+    return np.nan_to_num(np.maximum(balance, excess), nan=np.inf)
+
+
+def _slip_scale(p):
+    """Per-state scale ``[n]`` of the contact densities (0 where nothing moves)."""
+    scale = np.maximum(
+        np.max(np.abs(p.t0), axis=0, initial=0.0), np.max(np.abs(p.n0), axis=0, initial=0.0)
+    )
+    return scale * np.max(np.maximum(np.maximum(p.forward, p.backward), p.lateral))
+
+
+def _solve_associated(p):
+    scale = _slip_scale(p)
+    zero = scale == 0
+    scale = np.where(zero, 1.0, scale)
+    xi, _ = p.base()
+    # Fast path: almost every state of a long body slides at every contact; the objective
+    # is smooth there and plain Newton converges quadratically.
+    xi = _newton(p, xi, 1e-3 * scale, 1e-8, 10)
+    xs = _newton(p, xi, 0.0 * scale, 1e-15, 15)
+    none = np.zeros(p.t0.shape, dtype=bool)
+    res = _certificate(p, xs, none, None, None)
+    stick = none
+    hard = np.flatnonzero(~(res <= _FAST_TOL) & ~zero)
+    if hard.size:
+        q = p.take(hard)
+        xk = xi[:, hard]
+        for rel in _EPSILONS:
+            xk = _newton(q, xk, rel * scale[hard], 1e-15)
+        a, b = q.slips(xk)
+        z_eps = q.forces(a, b, q.densities(a, b, _EPSILONS[-1] * scale[hard]))
+        slide = _polish_sliding(q, xk)
+        rk = _certificate(q, slide, none[:, hard], None, None)
+        improved = rk < res[hard]
+        xs[:, hard[improved]], res[hard[improved]] = slide[:, improved], rk[improved]
+        # The contacts with (next to) zero slip stick.
+        slip = q.densities(a, b)
+        cand = slip <= _STICK_REL * np.max(slip, axis=0, initial=0.0)
+        xst, pinv = _polish_sticking(q, xk, cand)
+        rst = _certificate(q, xst, cand, z_eps, pinv)
+        better = rst < res[hard]
+        upd = hard[better]
+        xs[:, upd], res[upd] = xst[:, better], rst[better]
+        stick = none.copy()
+        stick[:, upd] = cand[:, better]
+    xs[:, zero], res[zero] = 0.0, 0.0
+    return xs, res, stick
+
+
+def _hu_balance(p, xi):
+    """Force/moment imbalance of Hu's law ``[3, n]``, its Jacobian ``[n, 3, 3]``, its scale."""
+    a, b = p.slips(xi)
+    speed = np.hypot(a, b)
+    mu, lam = p.mu(a), p.lateral[:, None]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        fa, fb = mu * a / speed, lam * b / speed
+        # d(f)/d(a, b) of f = diag(mu, lam) u / |u|
+        ua, ub = a / speed, b / speed
+        jaa, jab = (mu - fa * ua) / speed, -fa * ub / speed
+        jba, jbb = -fb * ua / speed, (lam - fb * ub) / speed
+    total, size = p.assemble(fa, fb)
+    t, n = p.tm, p.nm
+    jac = np.empty((a.shape[1], 3, 3))
+    for i in range(3):
+        # Row i of sum_k J_kᵀ G_k J_k, G_k = [[jaa, jab], [jba, jbb]].
+        ra, rb = t[:, i] * jaa + n[:, i] * jba, t[:, i] * jab + n[:, i] * jbb
+        for j in range(3):
+            jac[:, i, j] = np.einsum("kn,kn->n", ra, t[:, j]) + np.einsum("kn,kn->n", rb, n[:, j])
+    return total, jac, size
+
+
+def _hu_residual(p, xi):
+    total, _, size = _hu_balance(p, xi)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        r = np.max(np.abs(total) / np.where(size > 0, size, 1.0), axis=0)
+    return np.nan_to_num(r, nan=np.inf)
+
+
+def _solve_hu(p):
+    scale = _slip_scale(p)
+    zero = scale == 0
+    # Start at a smoothed associated solution: close, and with every contact sliding.
+    xi = _newton(p, p.base()[0], 1e-2 * np.where(zero, 1.0, scale), 1e-8, 10)
+    active = np.flatnonzero(~zero)
+    for _ in range(_NEWTON_STEPS):
+        if active.size == 0:
+            break
+        q = p.take(active)
+        x = xi[:, active]
+        total, jac, size = _hu_balance(q, x)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            rel = np.max(np.abs(total) / np.where(size > 0, size, 1.0), axis=0)
+        ok = np.isfinite(rel) & np.all(np.isfinite(jac), axis=(1, 2))
+        done = ~ok | (rel <= 1e-15)
+        bad = np.abs(np.linalg.det(np.where(ok[:, None, None], jac, np.eye(3)))) == 0
+        jac = np.where((ok & ~bad)[:, None, None], jac, np.eye(3))
+        step = -np.linalg.solve(jac, np.where(ok, total, 0.0).T[..., None])[..., 0].T
+        merit0 = np.sum(np.where(ok, total, 0.0) ** 2, axis=0)
+        t = np.ones(x.shape[1])
+        pending = ~done
+        for _ in range(40):
+            tot_t, _, _ = _hu_balance(q, x + t * step)
+            merit = np.sum(tot_t**2, axis=0)
+            good = np.isfinite(merit) & (merit <= (1 - 1e-4 * t) * merit0)
+            pending &= ~good
+            if not pending.any():
+                break
+            t = np.where(pending, 0.5 * t, t)
+        new = np.where(pending | done, x, x + t * step)
+        xi[:, active] = new
+        active = active[~(done | pending)]
+    res = _hu_residual(p, xi)
+    res[zero] = 0.0
+    xi[:, zero] = 0.0
+    return xi, res
+
+
+def _power(p, law, a, b):
+    if law == "associated":
+        return np.sum(p.densities(a, b), axis=0)
+    speed = np.hypot(a, b)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        dens = (p.mu(a) * a**2 + p.lateral[:, None] * b**2) / speed
+    return np.sum(np.where(speed > 0, dens, 0.0), axis=0)
+
+
+@final
+@dataclass(frozen=True)
+class ContactState(AbstractDissipationState):
+    r"""Dry friction at a flat batch of ``N`` states: the contacts' slip maps and shape slips.
+
+    Parameters
+    ----------
+    tangent_map, normal_map : ndarray, shape=[K, 3, N]
+        :math:`t_k, n_k`: tangential and normal slip of each contact per unit body velocity.
+    tangent_rates, normal_rates : ndarray, shape=[K, N]
+        :math:`a^0, b^0`: slips due to the shape velocity.
+    forward, backward, lateral : ndarray, shape=[K]
+        :math:`\mu^+, \mu^-, \lambda > 0` per contact (weights included).
+    law : {"associated", "hu"}
+    """
+
+    tangent_map: np.ndarray
+    normal_map: np.ndarray
+    tangent_rates: np.ndarray
+    normal_rates: np.ndarray
+    forward: np.ndarray
+    backward: np.ndarray
+    lateral: np.ndarray
+    law: str = "associated"
+
+    def __post_init__(self):
+        check_choice(self.law, "law", LAWS)
+        t = self.tangent_map
+        if t.ndim != 3 or t.shape[1] != 3 or self.normal_map.shape != t.shape:
+            raise ValueError(
+                f"tangent_map and normal_map must have equal shapes [K, 3, N], got {t.shape} "
+                f"and {self.normal_map.shape}"
+            )
+        for name in ("tangent_rates", "normal_rates"):
+            if getattr(self, name).shape != (t.shape[0], t.shape[2]):
+                raise ValueError(
+                    f"{name} must have shape {(t.shape[0], t.shape[2])}, "
+                    f"got {getattr(self, name).shape}"
+                )
+        coefficients = _check_contact_coefficients(
+            (self.forward, self.backward, self.lateral), t.shape[0]
+        )
+        for name, c in zip(("forward", "backward", "lateral"), coefficients, strict=True):
+            object.__setattr__(self, name, c)
+
+    def _problem(self):
+        p = _Contacts(
+            self.tangent_map,
+            self.normal_map,
+            self.tangent_rates,
+            self.normal_rates,
+            self.forward,
+            self.backward,
+            self.lateral,
+        )
+        base = _packed_outer(p.tm, p.tm, np.ones_like(p.t0)) + _packed_outer(
+            p.nm, p.nm, np.ones_like(p.n0)
+        )
+        bad = _undetermined(base)
+        if bad.any():
+            raise UndeterminedBodyVelocity(np.flatnonzero(bad), bad.size)
+        return p
+
+    def solve(self) -> FrictionSolution:
+        """Solve every state and certify it; never raises for non-convergence (see ``converged``).
+
+        Raises :class:`~finsler.UndeterminedBodyVelocity` where the contacts do not constrain
+        every body direction.
+        """
+        p = self._problem()
+        n = p.t0.shape[1]
+        parts = []
+        for start in range(0, max(n, 1), _BLOCK):
+            q = p.take(slice(start, start + _BLOCK))
+            # Near a sticking contact Newton's Hessian overflows: such a step fails the line
+            # search (NaN objective) and the state goes on to the certified sticking path.
+            with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+                if self.law == "associated":
+                    xi, res, stick = _solve_associated(q)
+                else:
+                    xi, res = _solve_hu(q)
+                    stick = np.zeros(q.t0.shape, dtype=bool)
+            a, b = q.slips(xi)
+            a, b = np.where(stick, 0.0, a), np.where(stick, 0.0, b)
+            parts.append((xi, a, b, _power(q, self.law, a, b), res, res <= RESIDUAL_TOL, stick))
+        return FrictionSolution(*(np.concatenate(x, axis=-1) for x in zip(*parts, strict=True)))
+
+    def body_velocity(self, solver: str = "auto"):
+        """Body velocity ``[3, N]``; raises :class:`FrictionSolverError` where not converged.
+
+        ``solver`` is accepted for the interface (any of ``SOLVERS``); there is one method.
+        """
+        return self.minimize(solver).body_velocity
+
+    def minimize(self, solver: str = "auto") -> DissipationMinimum:
+        """The certified solution: rates are the tangential then the normal slips, ``[2K, N]``.
+
+        Raises :class:`FrictionSolverError` where a state is not converged.
+        """
+        check_choice(solver, "solver", SOLVERS)
+        sol = self.solve()
+        if not sol.converged.all():
+            bad = np.flatnonzero(~sol.converged)
+            raise FrictionSolverError(self.law, bad, sol.residual[bad], sol.converged.size)
+        return DissipationMinimum(
+            sol.body_velocity, np.concatenate([sol.tangential, sol.normal]), power=sol.power
+        )
+
+
+@final
+@dataclass(frozen=True)
+class ContactDissipation(AbstractDissipation):
+    r"""Dry friction of ``K`` weighted contacts at a batch of shapes (homogeneity 1).
+
+    Parameters
+    ----------
+    tangent_map, normal_map : ndarray, shape=[K, 3, ...]
+        Tangential and normal slip per unit body velocity.
+    tangent_shape_map, normal_shape_map : ndarray, shape=[K, m, ...]
+        Tangential and normal slip per unit shape velocity.
+    forward, backward, lateral : ndarray, shape=[K]
+        Per-contact coefficients (weights included), > 0.
+    law : {"associated", "hu"}
+        See :mod:`finsler.friction`. For ``"hu"`` :meth:`value` is the dissipated power, not a
+        potential that the body velocity minimises.
+    """
+
+    tangent_map: np.ndarray
+    normal_map: np.ndarray
+    tangent_shape_map: np.ndarray
+    normal_shape_map: np.ndarray
+    forward: np.ndarray
+    backward: np.ndarray
+    lateral: np.ndarray
+    law: str = "associated"
+
+    def __post_init__(self):
+        check_choice(self.law, "law", LAWS)
+        t, w = np.asarray(self.tangent_map), np.asarray(self.tangent_shape_map)
+        if t.ndim < 2 or t.shape[1] != 3 or np.shape(self.normal_map) != t.shape:
+            raise ValueError(
+                f"tangent_map and normal_map must have equal shapes [K, 3, ...], got {t.shape}"
+            )
+        if w.ndim < 2 or w.shape[0] != t.shape[0] or w.shape[2:] != t.shape[2:]:
+            raise ValueError(
+                f"tangent_shape_map must have shape [K, m, ...] matching {t.shape}, got {w.shape}"
+            )
+        if np.shape(self.normal_shape_map) != w.shape:
+            raise ValueError("normal_shape_map must have the shape of tangent_shape_map")
+        coefficients = _check_contact_coefficients(
+            (self.forward, self.backward, self.lateral), t.shape[0]
+        )
+        for name, c in zip(("forward", "backward", "lateral"), coefficients, strict=True):
+            object.__setattr__(self, name, c)
+
+    @property
+    def homogeneity(self) -> int:
+        """1: rate-independent friction, ``P = D`` and ``F = P``."""
+        return 1
+
+    @property
+    def n_contacts(self) -> int:
+        """Number of contacts ``K``."""
+        return self.tangent_map.shape[0]
+
+    @property
+    def shape_dim(self) -> int:
+        """Shape-space dimension ``m``."""
+        return self.tangent_shape_map.shape[1]
+
+    @property
+    def batch_shape(self) -> tuple:
+        """Batch shape of the shapes this dissipation was built at."""
+        return self.tangent_map.shape[2:]
+
+    @property
+    def asymmetric(self) -> np.ndarray:
+        """Tangential slips (rates ``0..K-1``) whose forward and backward coefficients differ."""
+        return np.flatnonzero(self.forward != self.backward)
+
+    def slips(self, body_velocity, shape_velocity):
+        """Tangential and normal slips ``([K, ...], [K, ...])`` at batch-last inputs."""
+
+        def rate(body, shape):
+            return np.einsum("kj...,j...->k...", body, body_velocity) + np.einsum(
+                "kj...,j...->k...", shape, shape_velocity
+            )
+
+        return (
+            rate(self.tangent_map, self.tangent_shape_map),
+            rate(self.normal_map, self.normal_shape_map),
+        )
+
+    def value(self, body_velocity, shape_velocity):
+        """Dissipation ``D`` (associated) or dissipated power (``"hu"``), ``shape=[...]``."""
+        a, b = self.slips(body_velocity, shape_velocity)
+        p = _Contacts(None, None, None, None, self.forward, self.backward, self.lateral)
+        k = a.shape[0]
+        flat_a, flat_b = a.reshape(k, -1), b.reshape(k, -1)
+        return _power(p, self.law, flat_a, flat_b).reshape(a.shape[1:])
+
+    def at(self, shape_velocity) -> ContactState:
+        """The contacts at batch-last shape velocities ``[m, ...]`` (flattened)."""
+        k, m = self.n_contacts, self.shape_dim
+        n = int(np.prod(self.batch_shape, dtype=int))
+        ad = np.asarray(shape_velocity, dtype=float).reshape(m, n)
+        return ContactState(
+            self.tangent_map.reshape(k, 3, n),
+            self.normal_map.reshape(k, 3, n),
+            np.einsum("kan,an->kn", self.tangent_shape_map.reshape(k, m, n), ad),
+            np.einsum("kan,an->kn", self.normal_shape_map.reshape(k, m, n), ad),
+            self.forward,
+            self.backward,
+            self.lateral,
+            self.law,
+        )
