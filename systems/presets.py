@@ -2,10 +2,24 @@
 
 from __future__ import annotations
 
+from functools import partial
+
+import numpy as np
+
+from finsler.validation import as_positive_scalar
+
+from .body import CurvatureBody
 from .chain import LinkChain
 from .drag import ScaledDrag, ViscousDrag
 
-__all__ = ["PRESETS", "purcell", "scaled_three_link", "scaled_two_link", "viscous_two_link"]
+__all__ = [
+    "PRESETS",
+    "purcell",
+    "scaled_three_link",
+    "scaled_two_link",
+    "serpenoid_body",
+    "viscous_two_link",
+]
 
 
 def scaled_two_link(frame="com-mean") -> LinkChain:
@@ -32,6 +46,37 @@ def scaled_three_link(frame="com-mean") -> LinkChain:
     return LinkChain(
         [1 / 3, 1 / 3, 1 / 3], ScaledDrag(forward=1.0, backward=4.0, lateral=2.0), frame
     )
+
+
+def _cosine(s, wavenumber):
+    return np.cos(2 * np.pi * wavenumber * s)
+
+
+def _sine(s, wavenumber):
+    return np.sin(2 * np.pi * wavenumber * s)
+
+
+def serpenoid_body(
+    drag, wavenumber=1.0, n_points: int = 64, frame="com-mean", length=1.0
+) -> CurvatureBody:
+    r"""A serpenoid body: curvature modes :math:`\cos 2\pi k s` and :math:`\sin 2\pi k s`.
+
+    Hu et al.'s travelling wave :math:`\kappa = \varepsilon\cos 2\pi(k s + t)` is the circle
+    :math:`\alpha(t) = \varepsilon(\cos 2\pi t, -\sin 2\pi t)`, i.e.
+    ``SineGait(amplitude=[eps, eps], phase=[pi/2, pi], period=1.0)``; the wave runs from head
+    to tail and the body moves forward.
+
+    Parameters
+    ----------
+    drag : CoulombDrag or AbstractLinkDrag
+    wavenumber : float
+        ``k > 0``, waves per body length.
+    n_points, frame, length
+        As :class:`~systems.CurvatureBody`.
+    """
+    k = as_positive_scalar(wavenumber, "wavenumber")
+    modes = (partial(_cosine, wavenumber=k), partial(_sine, wavenumber=k))
+    return CurvatureBody(modes, drag, length, n_points, frame)
 
 
 PRESETS = {
