@@ -441,24 +441,22 @@ def _hu_residual(p, xi):
     return np.nan_to_num(r, nan=np.inf)
 
 
-def _solve_hu(p):
-    scale = _slip_scale(p)
-    zero = scale == 0
-    # Start at a smoothed associated solution: close, and with every contact sliding.
-    xi = _newton(p, p.base()[0], 1e-2 * np.where(zero, 1.0, scale), 1e-8, 10)
-    active = np.flatnonzero(~zero)
-    for _ in range(_NEWTON_STEPS):
+def _hu_newton(p, xi):
+    """Damped Newton on Hu's balance from ``xi`` (line search on the squared imbalance)."""
+    xi = xi.copy()
+    active = np.arange(xi.shape[1])
+    for _ in range(2 * _NEWTON_STEPS):
         if active.size == 0:
             break
         q = p.take(active)
         x = xi[:, active]
         total, jac, size = _hu_balance(q, x)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            rel = np.max(np.abs(total) / np.where(size > 0, size, 1.0), axis=0)
+        rel = np.max(np.abs(total) / np.where(size > 0, size, 1.0), axis=0)
         ok = np.isfinite(rel) & np.all(np.isfinite(jac), axis=(1, 2))
         done = ~ok | (rel <= 1e-15)
-        bad = np.abs(np.linalg.det(np.where(ok[:, None, None], jac, np.eye(3)))) == 0
-        jac = np.where((ok & ~bad)[:, None, None], jac, np.eye(3))
+        jac = np.where(ok[:, None, None], jac, np.eye(3))
+        singular = np.abs(np.linalg.det(jac)) == 0
+        jac = np.where(singular[:, None, None], np.eye(3), jac)
         step = -np.linalg.solve(jac, np.where(ok, total, 0.0).T[..., None])[..., 0].T
         merit0 = np.sum(np.where(ok, total, 0.0) ** 2, axis=0)
         t = np.ones(x.shape[1])
@@ -471,10 +469,32 @@ def _solve_hu(p):
             if not pending.any():
                 break
             t = np.where(pending, 0.5 * t, t)
-        new = np.where(pending | done, x, x + t * step)
-        xi[:, active] = new
+        xi[:, active] = np.where(pending | done, x, x + t * step)
         active = active[~(done | pending)]
-    res = _hu_residual(p, xi)
+    return xi
+
+
+def _solve_hu(p):
+    scale = _slip_scale(p)
+    zero = scale == 0
+    scale = np.where(zero, 1.0, scale)
+    base = p.base()[0]
+    xi = np.zeros_like(base)
+    res = np.full(scale.shape, np.inf)
+    # Starts: smoothed associated solutions (close to Hu's, every contact sliding), then the
+    # least-squares velocity; each later start only for the states not yet converged.
+    for start in (1e-2, 1e-1, 1e-4, None):
+        todo = np.flatnonzero(~(res <= _FAST_TOL) & ~zero)
+        if todo.size == 0:
+            break
+        q = p.take(todo)
+        x0 = base[:, todo]
+        if start is not None:
+            x0 = _newton(q, x0, start * scale[todo], 1e-8, 10)
+        x = _hu_newton(q, x0)
+        r = _hu_residual(q, x)
+        better = r < res[todo]
+        xi[:, todo[better]], res[todo[better]] = x[:, better], r[better]
     res[zero] = 0.0
     xi[:, zero] = 0.0
     return xi, res
