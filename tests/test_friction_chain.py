@@ -1,0 +1,77 @@
+"""``LinkChain`` with contact points: dry friction (``CoulombDrag``) and quadratic drag per point.
+
+Reference values: the link channels (Gauss–Legendre with 2 points integrates the quadratic
+lateral drag, and so the rotational coefficient lateral·L³/12, exactly); a closed form for a
+two-link chain whose long link stays put (the short link turns about the joint: only normal
+slip r·|alpha_dot| at distance r, so P = lateral·L_s²/2 per unit joint rate); the
+second-order cone program of tests/test_friction.py (cvxpy + Clarabel) on the chain's own
+contact maps.
+"""
+
+import numpy as np
+import pytest
+from test_friction import clarabel
+
+from finsler.testing import check_system
+from systems import CoulombDrag, LinkChain, ScaledDrag, ViscousDrag
+
+
+def test_dry_chain_passes_the_conformance_check():
+    assert check_system(LinkChain([0.3, 0.3, 0.4], CoulombDrag(), n_points=6), n_states=8).passed
+
+
+@pytest.mark.parametrize("drag", [ScaledDrag(), ViscousDrag(1.0, 3.0)])
+def test_quadratic_drag_at_points_equals_the_link_channels(drag):
+    lengths = [0.2, 0.5, 0.3]
+    links, points = LinkChain(lengths, drag), LinkChain(lengths, drag, n_points=2)
+    rng = np.random.default_rng(0)
+    alpha, v = rng.uniform(-1.5, 1.5, (30, 2)), rng.normal(size=(30, 2))
+    np.testing.assert_allclose(
+        points.body_velocity(alpha, v), links.body_velocity(alpha, v), atol=1e-14
+    )
+    np.testing.assert_allclose(points.power(alpha, v), links.power(alpha, v), rtol=1e-12)
+    np.testing.assert_array_equal(points.drag_pattern(alpha, v), links.drag_pattern(alpha, v))
+    assert points.homogeneity == 2 and check_system(points, n_states=6).passed
+
+
+def test_anchored_long_link_closed_form_and_cone_program():
+    chain = LinkChain([0.3, 0.7], CoulombDrag(0.11, 0.14, 0.2), n_points=8)
+    state = chain.channel_state(np.array([[1.0], [0.0]]), np.array([[1.0], [1.0]]))
+    sol = state.solve()
+    assert sol.converged.all()
+    # Bent: the long link (its 8 points) sticks, P = 0.2 * 0.3² / 2.
+    np.testing.assert_array_equal(sol.sticking[:, 0], np.arange(16) >= 8)
+    np.testing.assert_allclose(sol.power[0], 0.2 * 0.3**2 / 2, rtol=1e-14)
+    # Straight: cheaper to pivot about a point than to hold the long link still.
+    assert sol.power[1] < 0.2 * 0.3**2 / 2
+    diss = chain.dissipation(np.array([[1.0], [0.0]]))
+    for i in range(2):
+        args = (
+            diss.tangent_map[:, :, i],
+            diss.normal_map[:, :, i],
+            diss.tangent_shape_map[:, 0, i],
+            diss.normal_shape_map[:, 0, i],
+            diss.forward,
+            diss.backward,
+            diss.lateral,
+        )
+        x_ref, value = clarabel(*args)
+        np.testing.assert_allclose(sol.power[i], value, rtol=1e-7)
+        np.testing.assert_allclose(sol.body_velocity[:, i], x_ref, atol=1e-5)
+
+
+def test_dry_chain_interface():
+    chain = LinkChain([0.3, 0.3, 0.4], CoulombDrag())
+    assert chain.n_points == 32 and chain.homogeneity == 1
+    np.testing.assert_array_equal(chain.direction_dependent, np.arange(96))
+    alpha, v = np.array([[0.5, -0.4]]), np.array([[1.0, 0.3]])
+    assert chain.drag_pattern(alpha, v).shape == (1, 3)
+    assert "n_points=32" in repr(chain)
+    with pytest.raises(TypeError, match="contact points"):
+        chain.link_velocities(alpha, v)
+    with pytest.raises(TypeError, match="CoulombDrag"):
+        LinkChain([0.5, 0.5], [CoulombDrag(), ScaledDrag()])
+    with pytest.raises(ValueError, match="n_points"):
+        LinkChain([0.5, 0.5], CoulombDrag(), n_points=0)
+    with pytest.raises(TypeError, match="drag"):
+        LinkChain([0.5, 0.5], [CoulombDrag(), "dry"])
