@@ -24,7 +24,7 @@ import numpy as np
 from finsler import AbstractDissipativeLocomotor, ChannelDissipation, ChannelState, se2
 from finsler.validation import as_float_array
 
-from .contacts import LinkPoints, check_drag
+from .contacts import LinkPoints
 from .drag import AbstractLinkDrag, CoulombDrag, ViscousDrag, link_channel_coefficients
 
 __all__ = ["FRAMES", "LinkChain"]
@@ -100,10 +100,9 @@ class LinkChain(AbstractDissipativeLocomotor):
             drags = (drag,) * n
         elif isinstance(drag, Sequence) and not isinstance(drag, str):
             drags = tuple(drag)
-            if len(drags) != n:
+            models = (AbstractLinkDrag, CoulombDrag)
+            if len(drags) != n or not all(isinstance(d, models) for d in drags):
                 raise TypeError(f"drag must be an AbstractLinkDrag or a sequence of {n} of them")
-            for d in drags:
-                check_drag(d)
         else:
             raise TypeError(
                 f"drag must be an AbstractLinkDrag (e.g. ViscousDrag, ScaledDrag) or a "

@@ -7,16 +7,15 @@ import systems
 from finsler import AbstractLocomotor
 from finsler.testing import ConformanceError, check_system
 from systems import LinkChain, ScaledDrag, ViscousDrag
+from systems.presets import PRESETS
 
 
 def _preset_systems():
-    """Every preset in systems.__all__ (functions returning a system), in every frame."""
+    """Every named preset (systems.presets.PRESETS), in every frame."""
     out = []
-    for name in systems.__all__:
-        obj = getattr(systems, name)
-        if callable(obj) and not isinstance(obj, type):
-            for frame in systems.FRAMES:
-                out.append(pytest.param(obj(frame), id=f"{name}-{frame}"))
+    for name, obj in PRESETS.items():
+        for frame in systems.FRAMES:
+            out.append(pytest.param(obj(frame), id=f"{name}-{frame}"))
     return out
 
 
