@@ -31,11 +31,13 @@ a state whose residual exceeds :data:`RESIDUAL_TOL` is flagged (``converged`` Fa
 :class:`FrictionSolverError` naming it instead of returning a number.
 
 Associated law
-    1. smoothing continuation: damped Newton (Armijo on the objective) on
-       :math:`\sum_k\sqrt{D_k^2 + \varepsilon^2}` for :math:`\varepsilon` from 1e-2 down to
-       1e-12 of the state's slip scale, started at a weighted least-squares velocity;
-    2. polishing, either all contacts sliding (Newton on the unsmoothed :math:`D`, which is
-       smooth there), or a set ``S`` of sticking contacts (slip below 1e-6 of the largest):
+    1. damped Newton (Armijo on the objective, with a rounding slack) on the unsmoothed
+       :math:`D`, smooth where every contact slides, from a weighted least-squares velocity;
+       the states it certifies to 1e-13 are done (most states of a long body);
+    2. for the others, smoothing continuation: damped Newton on
+       :math:`\sum_k\sqrt{D_k^2 + \varepsilon^2}` for :math:`\varepsilon` from 1e-3 down to
+       1e-12 of the state's slip scale, then polishing, either all contacts sliding (Newton
+       on :math:`D`), or a set ``S`` of sticking contacts (slip below 1e-6 of the largest):
        :math:`\xi` restricted to zero slip on ``S`` (a line for one contact, a point when
        ``S`` fixes a rigid piece of the body), and Newton on that line;
     3. certificate: the subgradient condition :math:`0 \in \sum_k J_k^\top \partial D_k`,
@@ -87,7 +89,7 @@ RESIDUAL_TOL = 1e-10
 # solved again with smoothing continuation and sticking candidates.
 _FAST_TOL = 1e-13
 # Smoothing levels of the continuation, relative to the state's slip scale.
-_EPSILONS = (1e-2, 1e-4, 1e-6, 1e-8, 1e-10, 1e-12)
+_EPSILONS = (1e-3, 1e-6, 1e-9, 1e-12)
 _NEWTON_STEPS = 30
 # States solved together: every [K, block] temporary stays in cache (200 contacts: 400 kB).
 _BLOCK = 256
@@ -244,7 +246,17 @@ class _Contacts:
         ga, gb = mu2 * a / d, lam2 * b / d
         haa, hbb, hab = (mask * (mu2 - ga**2) / d, mask * (lam2 - gb**2) / d, -mask * ga * gb / d)
         t, n = self.tm, self.nm
-        return _packed_outer(t, t, haa) + _packed_outer(n, n, hbb) + 2.0 * _packed_outer(t, n, hab)
+        # H = sum_k J_kᵀ h_k J_k: with (A, B) = h_k J_k, entry (i, j) is sum_k A_i t_j + B_i n_j.
+        rows = {}
+        for i in range(3):
+            rows[i] = (haa * t[:, i] + hab * n[:, i], hab * t[:, i] + hbb * n[:, i])
+        return np.stack(
+            [
+                np.einsum("kn,kn->n", rows[i][0], t[:, j])
+                + np.einsum("kn,kn->n", rows[i][1], n[:, j])
+                for i, j in SYM_INDEX
+            ]
+        )
 
     def gauge(self, za, zb):
         """Gauge of forces in the friction sets (<= 1 inside)."""
@@ -286,8 +298,11 @@ def _newton(p, xi, eps, tol, steps=_NEWTON_STEPS):
         pending = ~balanced & (slope < 0)
         # Rounding slack: near the minimum the decrease is below the objective's rounding.
         slack = 8 * np.finfo(float).eps * f0
+        # Slips are affine in the step: a(t) = a + t da.
+        da, db = _slips(q.tm, 0.0, step), _slips(q.nm, 0.0, step)
         for _ in range(40):
-            ok = q.value(x + t * step, e) <= f0 + 1e-4 * t * slope + slack
+            trial = q.densities(a + t * da, b + t * db, e).sum(axis=0)
+            ok = trial <= f0 + 1e-4 * t * slope + slack
             pending &= ~ok
             if not pending.any():
                 break
@@ -379,10 +394,10 @@ def _solve_associated(p):
     zero = scale == 0
     scale = np.where(zero, 1.0, scale)
     xi, _ = p.base()
-    # Fast path: almost every state of a long body slides at every contact; the objective
-    # is smooth there and plain Newton converges quadratically.
-    xi = _newton(p, xi, 1e-3 * scale, 1e-8, 10)
-    xs = _newton(p, xi, 0.0 * scale, 1e-15, 15)
+    # Fast path: most states of a long body slide at every contact; the objective is smooth
+    # there and plain damped Newton from the least-squares velocity converges quadratically
+    # (measured: faster than smoothing first, with the same states left over).
+    xs = _newton(p, xi, 0.0 * scale, 1e-15, 20)
     none = np.zeros(p.t0.shape, dtype=bool)
     res = _certificate(p, xs, none, None, None)
     stick = none
@@ -412,18 +427,19 @@ def _solve_associated(p):
     return xs, res, stick
 
 
-def _hu_balance(p, xi):
-    """Force/moment imbalance of Hu's law ``[3, n]``, its Jacobian ``[n, 3, 3]``, its scale."""
+def _hu_balance(p, xi, jacobian=True):
+    """Force/moment imbalance of Hu's law ``[3, n]``, its scale, and its Jacobian ``[n, 3, 3]``."""
     a, b = p.slips(xi)
     speed = np.hypot(a, b)
     mu, lam = p.mu(a), p.lateral[:, None]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        fa, fb = mu * a / speed, lam * b / speed
-        # d(f)/d(a, b) of f = diag(mu, lam) u / |u|
-        ua, ub = a / speed, b / speed
-        jaa, jab = (mu - fa * ua) / speed, -fa * ub / speed
-        jba, jbb = -fb * ua / speed, (lam - fb * ub) / speed
+    fa, fb = mu * a / speed, lam * b / speed
     total, size = p.assemble(fa, fb)
+    if not jacobian:
+        return total, size, None
+    # d(f)/d(a, b) of f = diag(mu, lam) u / |u|
+    ua, ub = a / speed, b / speed
+    jaa, jab = (mu - fa * ua) / speed, -fa * ub / speed
+    jba, jbb = -fb * ua / speed, (lam - fb * ub) / speed
     t, n = p.tm, p.nm
     jac = np.empty((a.shape[1], 3, 3))
     for i in range(3):
@@ -431,11 +447,11 @@ def _hu_balance(p, xi):
         ra, rb = t[:, i] * jaa + n[:, i] * jba, t[:, i] * jab + n[:, i] * jbb
         for j in range(3):
             jac[:, i, j] = np.einsum("kn,kn->n", ra, t[:, j]) + np.einsum("kn,kn->n", rb, n[:, j])
-    return total, jac, size
+    return total, size, jac
 
 
 def _hu_residual(p, xi):
-    total, _, size = _hu_balance(p, xi)
+    total, size, _ = _hu_balance(p, xi, jacobian=False)
     with np.errstate(invalid="ignore", divide="ignore"):
         r = np.max(np.abs(total) / np.where(size > 0, size, 1.0), axis=0)
     return np.nan_to_num(r, nan=np.inf)
@@ -445,12 +461,12 @@ def _hu_newton(p, xi):
     """Damped Newton on Hu's balance from ``xi`` (line search on the squared imbalance)."""
     xi = xi.copy()
     active = np.arange(xi.shape[1])
-    for _ in range(2 * _NEWTON_STEPS):
+    for _ in range(_NEWTON_STEPS):
         if active.size == 0:
             break
         q = p.take(active)
         x = xi[:, active]
-        total, jac, size = _hu_balance(q, x)
+        total, size, jac = _hu_balance(q, x)
         rel = np.max(np.abs(total) / np.where(size > 0, size, 1.0), axis=0)
         ok = np.isfinite(rel) & np.all(np.isfinite(jac), axis=(1, 2))
         done = ~ok | (rel <= 1e-15)
@@ -461,8 +477,8 @@ def _hu_newton(p, xi):
         merit0 = np.sum(np.where(ok, total, 0.0) ** 2, axis=0)
         t = np.ones(x.shape[1])
         pending = ~done
-        for _ in range(40):
-            tot_t, _, _ = _hu_balance(q, x + t * step)
+        for _ in range(20):
+            tot_t, _, _ = _hu_balance(q, x + t * step, jacobian=False)
             merit = np.sum(tot_t**2, axis=0)
             good = np.isfinite(merit) & (merit <= (1 - 1e-4 * t) * merit0)
             pending &= ~good
@@ -483,7 +499,7 @@ def _solve_hu(p):
     res = np.full(scale.shape, np.inf)
     # Starts: smoothed associated solutions (close to Hu's, every contact sliding), then the
     # least-squares velocity; each later start only for the states not yet converged.
-    for start in (1e-2, 1e-1, 1e-4, None):
+    for start in (1e-2, 1e-1, None):
         todo = np.flatnonzero(~(res <= _FAST_TOL) & ~zero)
         if todo.size == 0:
             break
