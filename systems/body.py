@@ -33,6 +33,8 @@ BODY_FRAMES = ("com-mean", "tail", "head")
 # Nodes of the rule from the tail to each point (the integrand cos θ, sin θ is smooth: with
 # |θ| variations of a few radians per unit length this is exact to rounding).
 INNER_POINTS = 24
+# States whose inner-rule angles are computed together (a [Q+1, U, block] array).
+_BLOCK = 64
 # Nodes of the rule for the mode integrals ∫_0^x m_j (tabulated once).
 MODE_POINTS = 32
 
@@ -142,16 +144,18 @@ class CurvatureBody(AbstractDissipativeLocomotor):
 
         ``([Q+1, n], [2, Q+1, n], [Q+1, m], [2, Q+1, m, n])``: the points, then the head.
         """
-        theta_in = np.einsum("qum,nm->qun", self._inner, alpha)  # [Q+1, U, n]
-        c, s = np.cos(theta_in), np.sin(theta_in)
-        w = self._inner_w[:, :, None] * self.length
-        pos = np.stack([np.sum(w * c, axis=1), np.sum(w * s, axis=1)])
-        dpos = np.stack(
-            [
-                -np.einsum("qun,qum->qmn", w * s, self._inner),
-                np.einsum("qun,qum->qmn", w * c, self._inner),
-            ]
-        )
+        n, q, m = alpha.shape[0], self._inner.shape[0], self.shape_dim
+        pos, dpos = np.empty((2, q, n)), np.empty((2, q, m, n))
+        w = (self._inner_w * self.length)[:, None, :]  # [Q+1, 1, U]
+        wb = np.swapaxes(self._inner, 1, 2) * w  # [Q+1, m, U]
+        # In blocks of states, so that the [Q+1, U, block] angles stay small; stacked matrix
+        # products (BLAS) over the points.
+        for start in range(0, n, _BLOCK):
+            block = slice(start, start + _BLOCK)
+            theta_in = np.matmul(self._inner, alpha[block].T)  # [Q+1, U, b]
+            c, s = np.cos(theta_in), np.sin(theta_in)
+            pos[0, :, block], pos[1, :, block] = np.matmul(w, c)[:, 0], np.matmul(w, s)[:, 0]
+            dpos[0, :, :, block], dpos[1, :, :, block] = -np.matmul(wb, s), np.matmul(wb, c)
         return self._outer @ alpha.T, pos, self._outer, dpos
 
     def _frame(self, theta, pos, dtheta, dpos):
