@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from finsler import AbstractDissipativeLocomotor, check_locomotor, se2
+from finsler import AbstractDissipativeLocomotor, ChannelDissipation, check_locomotor, se2
 from finsler.validation import as_float_array, as_int, as_positive_scalar
 
 from .gaits import check_gait
@@ -82,6 +82,11 @@ class _Switching:
             self.asym = system.direction_dependent
         else:
             self.asym = np.zeros(0, dtype=int)
+        # Cone maps exist for quadratic channels only; other dissipations (dry friction)
+        # locate switches on the exact rates, continuous in time with the same sign change.
+        self.cones = self.dissipative and isinstance(
+            system.dissipation(np.zeros((1, m))), ChannelDissipation
+        )
         self.with_rate = m == 1
         self.n = self.asym.size + int(self.with_rate)
 
@@ -104,6 +109,8 @@ class _Switching:
 
     def on_cone(self, t, pattern):
         """Switching values on the cone of ``pattern`` (bool ``[N, n]``) at times ``t``."""
+        if not self.cones:
+            return self.exact(t)
         alpha, alpha_dot = self.gait.state(t)
         rates = np.zeros((t.size, 0))
         if self.asym.size:

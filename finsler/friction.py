@@ -376,7 +376,11 @@ def _certificate(p, xi, stick, z_stick, pinv):
         zb = zb + np.where(stick, _slips(p.nm, 0.0, y), 0.0)
     total, size = p.assemble(za, zb)
     with np.errstate(invalid="ignore", divide="ignore"):
-        balance = np.max(np.abs(total) / np.where(size > 0, size, 1.0), axis=0)
+        balance = np.max(np.where(size > 0, np.abs(total) / size, 0.0), axis=0)
+        # No force at all certifies nothing (the states at rest are handled apart), nor do
+        # overflowed slips.
+        sound = np.any(size > 0, axis=0) & np.all(np.isfinite(d), axis=0)
+        balance = np.where(sound, balance, np.inf)
         excess = np.max(np.where(stick, p.gauge(za, zb) - 1.0, 0.0), axis=0, initial=0.0)
     return np.nan_to_num(np.maximum(balance, excess), nan=np.inf)
 
@@ -409,20 +413,30 @@ def _solve_associated(p):
             xk = _newton(q, xk, rel * scale[hard], 1e-15)
         a, b = q.slips(xk)
         z_eps = q.forces(a, b, q.densities(a, b, _EPSILONS[-1] * scale[hard]))
+        # A polished candidate must not dissipate more than the smoothed iterate (a guard
+        # against a step that ran off where the certificate's rounding could be fooled).
+        bound = q.value(xk) * (1 + 1e-9)
+
+        def certified(x, stick, z, pinv):
+            r = _certificate(q, x, stick, z, pinv)
+            return np.where(q.value(x) <= bound, r, np.inf)
+
         slide = _polish_sliding(q, xk)
-        rk = _certificate(q, slide, none[:, hard], None, None)
+        rk = certified(slide, none[:, hard], None, None)
         improved = rk < res[hard]
         xs[:, hard[improved]], res[hard[improved]] = slide[:, improved], rk[improved]
-        # The contacts with (next to) zero slip stick.
+        # Sticking sets: the contacts with (next to) zero slip, or only the one with the
+        # least slip (near a symmetric state a second one may slide very slowly).
         slip = q.densities(a, b)
-        cand = slip <= _STICK_REL * np.max(slip, axis=0, initial=0.0)
-        xst, pinv = _polish_sticking(q, xk, cand)
-        rst = _certificate(q, xst, cand, z_eps, pinv)
-        better = rst < res[hard]
-        upd = hard[better]
-        xs[:, upd], res[upd] = xst[:, better], rst[better]
+        least = slip == np.min(slip, axis=0, initial=np.inf)
         stick = none.copy()
-        stick[:, upd] = cand[:, better]
+        for cand in (slip <= _STICK_REL * np.max(slip, axis=0, initial=0.0), least):
+            xst, pinv = _polish_sticking(q, xk, cand)
+            rst = certified(xst, cand, z_eps, pinv)
+            better = rst < res[hard]
+            upd = hard[better]
+            xs[:, upd], res[upd] = xst[:, better], rst[better]
+            stick[:, upd] = cand[:, better]
     xs[:, zero], res[zero] = 0.0, 0.0
     return xs, res, stick
 
