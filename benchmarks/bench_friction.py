@@ -46,7 +46,8 @@ def hu_root(state, i, x0):
         speed = np.hypot(a, b)
         return tm.T @ (np.where(a >= 0, fw, bw) * a / speed) + nm.T @ (lat * b / speed)
 
-    return root(imbalance, x0, tol=1e-14).x
+    out = root(imbalance, x0, tol=1e-14)
+    return out.x if out.success else np.full(3, np.nan)
 
 
 def main(n_states=10_000, n_loop=40):
@@ -61,7 +62,9 @@ def main(n_states=10_000, n_loop=40):
     t_scaled, _ = best_time(lambda: scaled.body_velocity(alpha, alpha_dot), 2)
     t_dry, _ = best_time(lambda: dry.body_velocity(alpha, alpha_dot), 2)
     print(f"ScaledDrag body_velocity            {t_scaled:8.3f} s")
-    print(f"CoulombDrag associated batched      {t_dry:8.3f} s  ({t_dry / t_scaled:.1f}x ScaledDrag)")
+    print(
+        f"CoulombDrag associated batched      {t_dry:8.3f} s  ({t_dry / t_scaled:.1f}x ScaledDrag)"
+    )
 
     sub = slice(0, n_loop)
     state = dry.channel_state(alpha[sub], alpha_dot[sub])
@@ -85,16 +88,17 @@ def main(n_states=10_000, n_loop=40):
     hu_state = hu.channel_state(alpha[sub], alpha_dot[sub])
     hu_sub = hu_state.solve()
     start = time.perf_counter()
-    ref = np.array(
-        [hu_root(hu_state, i, sol.body_velocity[:, i]) for i in range(n_loop)]
-    ).T
+    # Started at the associated solution, nudged off exact zero slips (Hu's force is
+    # undefined there).
+    start_xi = sol.body_velocity * (1 + 1e-6)
+    ref = np.array([hu_root(hu_state, i, start_xi[:, i]) for i in range(n_loop)]).T
     t_root = (time.perf_counter() - start) * n_states / n_loop
-    ok = hu_sub.converged
+    ok = hu_sub.converged & np.all(np.isfinite(ref), axis=0)
     scale = np.abs(ref[:, ok]).max(axis=0)
     err = np.max(np.abs(ref[:, ok] - hu_sub.body_velocity[:, ok]) / scale)
     print(
         f"scipy root loop (scaled)            {t_root:8.1f} s  ({t_root / t_hu:.0f}x batched); "
-        f"body velocity rel. diff {err:.1e} on {ok.sum()} converged states"
+        f"body velocity rel. diff {err:.1e} on the {ok.sum()} states where both converged"
     )
 
 

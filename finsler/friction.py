@@ -232,10 +232,20 @@ class _Contacts:
         with np.errstate(invalid="ignore", divide="ignore"):
             return self.mu(a) ** 2 * a / d, lam**2 * b / d
 
-    def assemble(self, za, zb):
-        """``sum_k J_kᵀ z_k``, ``[3, n]``, and the sum of absolute contributions."""
-        parts = self.tm * za[:, None] + self.nm * zb[:, None]  # [K, 3, n]
-        return parts.sum(axis=0), np.abs(parts).sum(axis=0)
+    def assemble(self, za, zb, size=True):
+        """``sum_k J_kᵀ z_k``, ``[3, n]``, and its scale.
+
+        The scale is the sum of the absolute contributions ``|t_k z_a| + |n_k z_b|`` per body
+        component (``None`` unless ``size``).
+        """
+        total = np.einsum("kin,kn->in", self.tm, za) + np.einsum("kin,kn->in", self.nm, zb)
+        if not size:
+            return total, None
+        abs_t, abs_n = np.abs(za), np.abs(zb)
+        scale = np.einsum("kin,kn->in", np.abs(self.tm), abs_t) + np.einsum(
+            "kin,kn->in", np.abs(self.nm), abs_n
+        )
+        return total, scale
 
     def hessian(self, a, b, d, mask=1.0):
         """Packed Hessian ``[6, n]`` of the (smoothed) objective with densities ``d``.
@@ -323,7 +333,7 @@ def _polish_sliding(p, xi):
         d = p.densities(a, b)
         if np.any(d == 0):
             break
-        grad, _ = p.assemble(*p.forces(a, b, d))
+        grad, _ = p.assemble(*p.forces(a, b, d), size=False)
         xi = xi - np.nan_to_num(sym_solve(p.hessian(a, b, d), grad))
     return xi
 
@@ -348,7 +358,7 @@ def _polish_sticking(p, xi, stick):
         a, b = p.slips(x)
         d = np.where(slide, p.densities(a, b), 1.0)
         za, zb = p.forces(a, b, d)
-        grad, _ = p.assemble(np.where(slide, za, 0.0), np.where(slide, zb, 0.0))
+        grad, _ = p.assemble(np.where(slide, za, 0.0), np.where(slide, zb, 0.0), size=False)
         h = p.hessian(a, b, d, slide.astype(float))
         g1 = np.einsum("in,in->n", grad, e)
         h1 = np.einsum("in,in->n", e, sym_matvec(h, e))
@@ -368,7 +378,7 @@ def _certificate(p, xi, stick, z_stick, pinv):
     if z_stick is not None:
         za = np.where(stick, z_stick[0], za)
         zb = np.where(stick, z_stick[1], zb)
-    total, _ = p.assemble(za, zb)
+    total, _ = p.assemble(za, zb, size=False)
     if pinv is not None:
         # Least-norm change of the sticking forces that balances the total: J_S pinv(M) r.
         y = -np.einsum("nij,jn->in", pinv, total)
@@ -447,7 +457,7 @@ def _hu_balance(p, xi, jacobian=True):
     speed = np.hypot(a, b)
     mu, lam = p.mu(a), p.lateral[:, None]
     fa, fb = mu * a / speed, lam * b / speed
-    total, size = p.assemble(fa, fb)
+    total, size = p.assemble(fa, fb, size=jacobian)
     if not jacobian:
         return total, size, None
     # d(f)/d(a, b) of f = diag(mu, lam) u / |u|
@@ -465,7 +475,7 @@ def _hu_balance(p, xi, jacobian=True):
 
 
 def _hu_residual(p, xi):
-    total, size, _ = _hu_balance(p, xi, jacobian=False)
+    total, size, _ = _hu_balance(p, xi)
     with np.errstate(invalid="ignore", divide="ignore"):
         r = np.max(np.abs(total) / np.where(size > 0, size, 1.0), axis=0)
     return np.nan_to_num(r, nan=np.inf)
