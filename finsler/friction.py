@@ -152,16 +152,15 @@ class FrictionSolution:
     sticking: np.ndarray
 
 
-def _check_contact_coefficients(values, n_contacts):
-    out = []
-    for name, c in zip(("forward", "backward", "lateral"), values, strict=True):
-        c = np.asarray(c, dtype=float)
+def _set_contact_coefficients(obj, n_contacts):
+    """Validate ``obj``'s ``forward``, ``backward``, ``lateral`` (``[K]``, > 0) and set them."""
+    for name in ("forward", "backward", "lateral"):
+        c = np.asarray(getattr(obj, name), dtype=float)
         if c.shape != (n_contacts,):
             raise ValueError(f"{name} must have shape ({n_contacts},), got {c.shape}")
         if not np.all(np.isfinite(c)) or np.any(c <= 0):
             raise ValueError(f"{name} contact coefficients must be finite and > 0")
-        out.append(c)
-    return out
+        object.__setattr__(obj, name, c)
 
 
 def _slips(tm, t0, xi):
@@ -588,11 +587,7 @@ class ContactState(AbstractDissipationState):
                     f"{name} must have shape {(t.shape[0], t.shape[2])}, "
                     f"got {getattr(self, name).shape}"
                 )
-        coefficients = _check_contact_coefficients(
-            (self.forward, self.backward, self.lateral), t.shape[0]
-        )
-        for name, c in zip(("forward", "backward", "lateral"), coefficients, strict=True):
-            object.__setattr__(self, name, c)
+        _set_contact_coefficients(self, t.shape[0])
 
     def _problem(self):
         p = _Contacts(
@@ -698,11 +693,7 @@ class ContactDissipation(AbstractDissipation):
             )
         if np.shape(self.normal_shape_map) != w.shape:
             raise ValueError("normal_shape_map must have the shape of tangent_shape_map")
-        coefficients = _check_contact_coefficients(
-            (self.forward, self.backward, self.lateral), t.shape[0]
-        )
-        for name, c in zip(("forward", "backward", "lateral"), coefficients, strict=True):
-            object.__setattr__(self, name, c)
+        _set_contact_coefficients(self, t.shape[0])
 
     @property
     def homogeneity(self) -> int:

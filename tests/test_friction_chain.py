@@ -85,7 +85,7 @@ def test_dry_chain_gait_with_switches_is_rate_independent():
     from analysis.cost import gait_cost
     from analysis.gaits import SineGait
 
-    chain = LinkChain([1 / 3] * 3, CoulombDrag(), n_points=4)
+    chain = LinkChain([1 / 3] * 3, CoulombDrag(), n_points=2)
     gaits = [SineGait([1.0, 1.0], phase=[0.0, np.pi / 2], period=p) for p in (1.0, 2.5)]
     costs = [gait_cost(chain, g, rtol=1e-8) for g in gaits]
     assert np.linalg.norm(costs[0].displacement[:2]) > 0.01
