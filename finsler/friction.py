@@ -25,7 +25,7 @@ Two friction laws (:data:`LAWS`):
 
 The solvers (:class:`ContactState`) are batched over states, with no per-state optimiser.
 "Exact" means: converged to rounding, with the optimality conditions checked at the answer and
-their relative residual reported (:attr:`FrictionSolution.residual`, typically 1e-15 to 1e-13);
+their relative residual reported (:attr:`FrictionSolution.residual`, typically 1e-17 to 1e-14);
 a state whose residual exceeds :data:`RESIDUAL_TOL` is flagged (``converged`` False), and
 :meth:`ContactState.minimize` (the path every analysis takes) raises
 :class:`FrictionSolverError` naming it instead of returning a number.
@@ -37,18 +37,23 @@ Associated law
     2. for the others, smoothing continuation: damped Newton on
        :math:`\sum_k\sqrt{D_k^2 + \varepsilon^2}` for :math:`\varepsilon` from 1e-3 down to
        1e-12 of the state's slip scale, then polishing, either all contacts sliding (Newton
-       on :math:`D`), or a set ``S`` of sticking contacts (slip below 1e-6 of the largest):
-       :math:`\xi` restricted to zero slip on ``S`` (a line for one contact, a point when
-       ``S`` fixes a rigid piece of the body), and Newton on that line;
+       on :math:`D`), or a set ``S`` of sticking contacts (slip below 1e-6 of the largest, or
+       only the contact of least slip): :math:`\xi` restricted to zero slip on ``S`` (a line
+       for one contact, a point when ``S`` fixes a rigid piece of the body), and Newton on
+       that line;
     3. certificate: the subgradient condition :math:`0 \in \sum_k J_k^\top \partial D_k`,
        with the exact gradients of the sliding contacts and, for the sticking ones, the
        forces of the smoothed problem corrected by the least-norm change that balances them;
        the residual is the larger of the relative force/moment imbalance (per body
        component, relative to the sum of the absolute contributions) and the excess of the
-       sticking forces over their friction sets (gauge − 1).
+       sticking forces over their friction sets (gauge − 1). The candidate of least residual
+       is kept; one that dissipates more than the smoothed iterate, or whose slips overflow,
+       is refused.
 Hu law
     Newton on the three balance equations (line search on the squared imbalance), started at
-    the associated solution; the residual is the relative imbalance. Where no pure-sliding
+    smoothed associated solutions (smoothing 1e-2, then 1e-1) and then at the least-squares
+    velocity, each later start only where the earlier failed; the residual is the relative
+    imbalance. Where no pure-sliding
     balance exists (a contact would have to stick, e.g. with few contacts), Newton cannot
     converge and the state is flagged.
 """
