@@ -92,3 +92,16 @@ def test_dry_chain_gait_with_switches_is_rate_independent():
     np.testing.assert_allclose(costs[1].displacement, costs[0].displacement, atol=1e-8)
     np.testing.assert_allclose(costs[1].energy, costs[0].energy, rtol=1e-8)
     np.testing.assert_allclose(costs[0].energy, costs[0].metric_length, rtol=1e-12)
+
+
+def test_config_drag_table_with_a_law_is_dry_friction():
+    from analysis.app.config import system_from_spec
+    from analysis.app.errors import ConfigError
+
+    drag = {"forward": 0.11, "backward": 0.14, "lateral": 0.2, "law": "associated"}
+    chain = system_from_spec({"link_lengths": [0.5, 0.5], "drag": drag})
+    assert chain.drag == CoulombDrag(0.11, 0.14, 0.2) and chain.homogeneity == 1
+    with pytest.raises(ConfigError, match=r"system.drag \(dry friction\): unknown key"):
+        system_from_spec({"link_lengths": [0.5, 0.5], "drag": {"longitudinal": 1, "law": "hu"}})
+    with pytest.raises(ConfigError, match="law must be one of"):
+        system_from_spec({"link_lengths": [0.5, 0.5], "drag": dict(drag, law="dry")})

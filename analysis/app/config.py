@@ -8,6 +8,7 @@ A file holds a ``[system]`` table and optionally a ``[gait]`` table::
     frame = "com-mean"              # or "centered", "tail", "head", or a 0-based link index
     drag = { forward = 1.0, backward = 4.0, lateral = 2.0 }   # ScaledDrag
     # drag = { longitudinal = 1.0, lateral = 2.0 }            # ViscousDrag
+    # drag = { forward = 0.11, backward = 0.14, lateral = 0.2, law = "associated" }  # CoulombDrag
 
     [gait]
     type = "sine"                   # "sine", "fourier" or "waypoint"
@@ -31,7 +32,7 @@ from pathlib import Path
 
 from analysis.gaits import FourierGait, SineGait, WaypointGait
 from analysis.sysplotter import link_chain_from_sysplotter
-from systems import LinkChain, ScaledDrag, ViscousDrag
+from systems import CoulombDrag, LinkChain, ScaledDrag, ViscousDrag
 from systems.presets import PRESETS
 
 from .errors import ConfigError
@@ -115,7 +116,10 @@ def _preset(name, where, frame=None):
 def _drag(spec, where):
     if isinstance(spec, list):
         return tuple(_drag(d, f"{where}[{i}]") for i, d in enumerate(spec))
-    _check_keys(spec, _DRAG_KEYS["scaled"] | _DRAG_KEYS["viscous"], where)
+    _check_keys(spec, _DRAG_KEYS["scaled"] | _DRAG_KEYS["viscous"] | {"law"}, where)
+    if "law" in spec:  # dry friction: CoulombDrag (docs/friction.md)
+        _check_keys(spec, _DRAG_KEYS["scaled"] | {"law"}, f"{where} (dry friction)")
+        return _build(CoulombDrag, dict(spec), where)
     if "longitudinal" in spec:
         _check_keys(spec, _DRAG_KEYS["viscous"], f"{where} (viscous drag)")
         return _build(ViscousDrag, dict(spec), where)
