@@ -116,14 +116,15 @@ class FrictionSolverError(RuntimeError):
     def __init__(self, law, indices, residual, total):
         self.indices, self.residual = np.asarray(indices), np.asarray(residual)
         hint = (
-            "no pure-sliding force balance exists there (a contact would have to stick); "
-            "use law='associated' or more contact points"
+            "no pure-sliding force balance was found there (there may be none: a contact "
+            "would have to stick); use law='associated' or more contact points"
             if law == "hu"
             else "the optimality conditions could not be certified"
         )
         super().__init__(
             f"friction law {law!r}: {self.indices.size} of {total} state(s) did not converge "
-            f"(first: index {self.indices[0]}, residual {self.residual[0]:.2e} > "
+            f"(first: index {self.indices[0]} of the solved block, residual "
+            f"{self.residual[0]:.2e} > "
             f"{RESIDUAL_TOL:.0e}); {hint}"
         )
 
