@@ -105,3 +105,20 @@ def test_config_drag_table_with_a_law_is_dry_friction():
         system_from_spec({"link_lengths": [0.5, 0.5], "drag": {"longitudinal": 1, "law": "hu"}})
     with pytest.raises(ConfigError, match="law must be one of"):
         system_from_spec({"link_lengths": [0.5, 0.5], "drag": dict(drag, law="dry")})
+
+
+def test_hu_law_without_a_balance_raises_from_the_analyses():
+    """Two contacts (one point per link) never balance force and moment while both slide:
+    every analysis raises the solver's error instead of returning a number."""
+    from analysis.integrate import net_displacement
+    from finsler.friction import FrictionSolverError
+
+    chain = LinkChain([0.5, 0.5], CoulombDrag(law="hu"), n_points=1)
+    with pytest.raises(FrictionSolverError, match="no pure-sliding force balance was found"):
+        chain.body_velocity([0.4], [1.0])
+    with pytest.raises(FrictionSolverError):
+        chain.metric.norm([0.4], [1.0])
+    from analysis.gaits import SineGait
+
+    with pytest.raises(FrictionSolverError):
+        net_displacement(chain, SineGait(1.0))
