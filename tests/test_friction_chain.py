@@ -110,6 +110,7 @@ def test_config_drag_table_with_a_law_is_dry_friction():
 def test_hu_law_without_a_balance_raises_from_the_analyses():
     """Two contacts (one point per link) never balance force and moment while both slide:
     every analysis raises the solver's error instead of returning a number."""
+    from analysis.gaits import SineGait
     from analysis.integrate import net_displacement
     from finsler.friction import FrictionSolverError
 
@@ -118,7 +119,5 @@ def test_hu_law_without_a_balance_raises_from_the_analyses():
         chain.body_velocity([0.4], [1.0])
     with pytest.raises(FrictionSolverError):
         chain.metric.norm([0.4], [1.0])
-    from analysis.gaits import SineGait
-
     with pytest.raises(FrictionSolverError):
         net_displacement(chain, SineGait(1.0))
