@@ -47,6 +47,8 @@ class GaitCost:
         below the integration error (no net motion).
     efficiency : float
         Net x-displacement per metric length (sysplotter's convention).
+    homogeneity : int
+        The degree ``d`` of the power in the shape velocity (2 for drag, 1 for dry friction).
     reversed : GaitCost or None
         The same numbers for the reversed gait (``None`` on the reversed result itself).
     """
@@ -58,11 +60,17 @@ class GaitCost:
     cost_of_transport: float
     efficiency: float
     reversed: GaitCost | None = None
+    homogeneity: int = 2
 
     @property
     def min_energy(self) -> float:
-        r"""Least energy over re-pacings of the same path in the same period, :math:`\ell^2/T`."""
-        return self.metric_length**2 / self.period
+        r"""Least energy over re-pacings of the same path in the same period.
+
+        :math:`\ell^d / T^{d-1}` (Hölder: constant-speed pacing): :math:`\ell^2/T` for drag,
+        :math:`\ell` itself for dry friction, whose energy is the same for every pacing.
+        """
+        d = self.homogeneity
+        return self.metric_length * (self.metric_length / self.period) ** (d - 1)
 
 
 def _cost(system, gait, rtol, reversed_cost=None):
@@ -79,7 +87,7 @@ def _cost(system, gait, rtol, reversed_cost=None):
     moved = distance > 10.0 * sol.error_estimate + 1e-14 * sol.scale
     cot = energy / distance if moved else np.inf
     eff = Efficiency().value(float(g[0]), length)
-    return GaitCost(g, energy, length, gait.period, cot, eff, reversed_cost)
+    return GaitCost(g, energy, length, gait.period, cot, eff, reversed_cost, system.homogeneity)
 
 
 def gait_cost(system, gait, rtol=1e-10) -> GaitCost:
