@@ -23,7 +23,7 @@ OUT.mkdir(parents=True, exist_ok=True)
 
 axis = np.linspace(-2.0, 2.0, 15)
 tail = scaled_three_link("tail")
-frame = minimum_perturbation_frame(tail, axis, axis, resolution=64, n_directions=64)
+frame = minimum_perturbation_frame(tail, axis, axis, n_directions=64)
 frames = {"tail": tail, "com-mean": scaled_three_link(), "optimal": tail.with_frame(frame)}
 
 radii = np.array([0.25, 0.5, 1.0, 1.5])
