@@ -312,3 +312,26 @@ def test_a_pure_change_of_frame_is_undone_exactly():
         fine = minimum_perturbation_frame(seen, axis, axis, n_directions=16)
         left.append(np.abs(seen.with_frame(fine).body_velocity(alpha, alpha_dot)).max())
     assert left[1] < left[0] / 8, left
+
+
+def test_dry_friction_gets_a_minimum_perturbation_frame():
+    """Any dissipation (here dry friction, F = P): the frame comes from quadrature over
+    directions of the body velocity. Independent check: the rotation rate of the framed
+    system, solved at the grid's shapes and directions, is smaller in mean square than in the
+    tail frame the problem started from, and than in sysplotter's com-mean frame."""
+    from systems import CoulombDrag, LinkChain
+
+    tail = LinkChain([1 / 3] * 3, CoulombDrag(), n_points=2, frame="tail")
+    axis = np.linspace(-1.0, 1.0, 7)
+    frame = minimum_perturbation_frame(tail, axis, axis, n_directions=16)
+    phi = np.linspace(0, 2 * np.pi, 16, endpoint=False)
+    shapes = np.stack(np.meshgrid(axis, axis, indexing="ij"), -1).reshape(-1, 1, 2)
+    directions = np.stack([np.cos(phi), np.sin(phi)], -1)[None]
+    shapes, directions = np.broadcast_arrays(shapes, directions)
+
+    def mean_square_rotation(system):
+        return np.mean(system.body_velocity(shapes, directions)[..., 2] ** 2)
+
+    optimal = mean_square_rotation(tail.with_frame(frame))  # measured: 0.0031
+    assert optimal < 0.1 * mean_square_rotation(tail)  # 0.34
+    assert optimal < 0.5 * mean_square_rotation(tail.with_frame("com-mean"))  # 0.019
