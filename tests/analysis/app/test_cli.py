@@ -682,9 +682,19 @@ def test_paper_runs_from_an_installed_wheel(tmp_path):
     venv = tmp_path / "venv"
     subprocess.run([sys._base_executable, "-m", "venv", venv], check=True, env=env)
     (venv_site,) = venv.glob("lib/python*/site-packages")
-    # the dependencies from this environment: plain path lines, so that its .pth files (the
-    # editable install pointing at a checkout) are not processed
-    (venv_site / "deps.pth").write_text("\n".join(site.getsitepackages()) + "\n")
+    # the dependencies from this environment as plain path lines: its site-packages, and the
+    # folders its own .pth files add (some packages, e.g. rerun-sdk, live in one), but not the
+    # editable install of this project, which points at a checkout
+    paths = []
+    for folder in site.getsitepackages():
+        paths.append(folder)
+        for pth in sorted(Path(folder).glob("*.pth")):
+            if "finsler" in pth.name:
+                continue
+            for line in pth.read_text().splitlines():
+                if line.strip() and not line.startswith(("#", "import")):
+                    paths.append(os.path.join(folder, line.strip()))
+    (venv_site / "deps.pth").write_text("\n".join(paths) + "\n")
     pip_install = [venv / "bin" / "python", "-m", "pip", "install", "-q", "--no-deps", wheel]
     subprocess.run(pip_install, check=True, env=env)
     work = tmp_path / "work"
