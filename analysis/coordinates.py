@@ -55,9 +55,9 @@ import numpy as np
 
 from finsler import AbstractDissipativeLocomotor, ChannelDissipation, check_locomotor
 from finsler.frames import GridFrame
-from finsler.validation import as_float_array, as_int, check_choice
+from finsler.validation import as_float_array, as_grid_axis, as_int, check_choice
 
-from .height import _axis, _outer_integral, first_harmonic
+from .height import _outer_integral, first_harmonic
 
 __all__ = [
     "AngularMoments",
@@ -417,7 +417,7 @@ def perturbation_problem(
     PerturbationProblem
     """
     check_locomotor(system, 2)
-    a1, a2 = _axis(alpha1, "alpha1"), _axis(alpha2, "alpha2")
+    a1, a2 = as_grid_axis(alpha1, "alpha1", 3), as_grid_axis(alpha2, "alpha2", 3)
     mesh = np.stack(np.meshgrid(a1, a2, indexing="ij"), axis=-1)
     moments = angular_moments(system, mesh, method, n_directions=n_directions)
     tri, areas = _triangles(a1, a2)

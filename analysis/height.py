@@ -52,7 +52,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from finsler import AbstractDissipativeLocomotor, FanGrid
-from finsler.validation import as_float_array, as_int
+from finsler.validation import as_float_array, as_grid_axis, as_int
 
 __all__ = [
     "FanGrid",
@@ -209,17 +209,6 @@ class HeightFunctions:
         return np.stack(np.meshgrid(self.alpha1, self.alpha2, indexing="ij"), axis=-1)
 
 
-def _axis(values, name):
-    values = as_float_array(values, name)
-    if values.ndim != 1 or values.size < 3:
-        raise ValueError(
-            f"{name} must be a 1-D array of at least 3 values, got shape {values.shape}"
-        )
-    if np.any(np.diff(values) <= 0):
-        raise ValueError(f"{name} must be strictly increasing")
-    return values
-
-
 def height_functions(
     system, alpha1, alpha2, resolution=None, n_directions: int = 64
 ) -> HeightFunctions:
@@ -240,7 +229,7 @@ def height_functions(
     -------
     HeightFunctions
     """
-    a1, a2 = _axis(alpha1, "alpha1"), _axis(alpha2, "alpha2")
+    a1, a2 = as_grid_axis(alpha1, "alpha1", 3), as_grid_axis(alpha2, "alpha2", 3)
     n_directions = as_int(n_directions, "n_directions", 4)
     mesh = np.stack(np.meshgrid(a1, a2, indexing="ij"), axis=-1)
     fan = fan_grid(system, mesh, resolution)

@@ -46,7 +46,7 @@ from .dissipation import (
     DissipationMinimum,
 )
 from .locomotor import AbstractDissipativeLocomotor, AbstractLocomotor, check_locomotor
-from .validation import as_float_array, as_int
+from .validation import as_float_array, as_grid_axis, as_int
 
 __all__ = [
     "AbstractBodyFrame",
@@ -298,12 +298,7 @@ class GridFrame(AbstractBodyFrame):
     def __post_init__(self):
         from scipy.interpolate import RectBivariateSpline
 
-        axes = []
-        for name in ("alpha1", "alpha2"):
-            a = as_float_array(getattr(self, name), name)
-            if a.ndim != 1 or a.size < 2 or np.any(np.diff(a) <= 0):
-                raise ValueError(f"{name} must be a strictly increasing 1-D array of >= 2 values")
-            axes.append(a.copy())
+        axes = [as_grid_axis(getattr(self, name), name).copy() for name in ("alpha1", "alpha2")]
         poses = as_float_array(self.poses, "poses")
         if poses.shape != (axes[0].size, axes[1].size, 3):
             raise ValueError(

@@ -12,6 +12,7 @@ import numpy as np
 
 __all__ = [
     "as_float_array",
+    "as_grid_axis",
     "as_int",
     "as_positive_scalar",
     "broadcast_batch",
@@ -103,6 +104,27 @@ def broadcast_batch(*named_arrays):
         for (_, arr, core) in named_arrays
     ]
     return out, batch
+
+
+def as_grid_axis(value, name: str, min_size: int = 2) -> np.ndarray:
+    """Return ``value`` as one axis of a shape grid: finite, 1-D, strictly increasing.
+
+    Parameters
+    ----------
+    value : array_like, shape=[n]
+    name : str
+        Argument name used in error messages.
+    min_size : int
+        The fewest points allowed.
+    """
+    axis = as_float_array(value, name)
+    if axis.ndim != 1 or axis.size < min_size:
+        raise ValueError(
+            f"{name} must be a 1-D array of at least {min_size} values, got shape {axis.shape}"
+        )
+    if np.any(np.diff(axis) <= 0):
+        raise ValueError(f"{name} must be strictly increasing")
+    return axis
 
 
 def check_choice(value, name: str, allowed):

@@ -41,7 +41,7 @@ from analysis.gaits import AbstractGait
 from analysis.height import HeightFunctions, check_planar, first_harmonic
 from finsler import DragPattern
 from finsler.pattern import as_pattern_array
-from finsler.validation import as_float_array, as_int
+from finsler.validation import as_float_array, as_grid_axis, as_int
 
 from .height_plots import NOISE, draw_map, significant
 from .plots import label_panels
@@ -66,13 +66,7 @@ _CURL_UNITS = (r"$\ell$/rad$^2$", r"$\ell$/rad$^2$", "1/rad")
 
 
 def _axes(alpha1, alpha2):
-    out = []
-    for name, axis in (("alpha1", alpha1), ("alpha2", alpha2)):
-        axis = as_float_array(axis, name)
-        if axis.ndim != 1 or axis.size < 2 or np.any(np.diff(axis) <= 0):
-            raise ValueError(f"{name} must be a strictly increasing 1-D array of >= 2 values")
-        out.append(axis)
-    return out
+    return as_grid_axis(alpha1, "alpha1"), as_grid_axis(alpha2, "alpha2")
 
 
 # ---------------------------------------------------------------------- connection field

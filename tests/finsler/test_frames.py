@@ -334,7 +334,7 @@ def test_bad_frames_are_refused_clearly():
     axis = np.linspace(-1, 1, 4)
     with pytest.raises(ValueError, match="poses must have shape"):
         GridFrame(axis, axis, np.zeros((4, 3, 3)))
-    with pytest.raises(ValueError, match="alpha2 must be a strictly increasing"):
+    with pytest.raises(ValueError, match="alpha2 must be strictly increasing"):
         GridFrame(axis, axis[::-1], np.zeros((4, 4, 3)))
     grid = GridFrame(axis, axis, np.zeros((4, 4, 3)))
     with pytest.raises(ValueError, match=r"alpha must lie in the frame's grid \[-1.0, 1.0\]"):
