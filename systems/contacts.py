@@ -11,12 +11,14 @@ slips into the dissipation of a drag model: dry friction (:class:`~systems.Coulo
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import final
 
 import numpy as np
 
 from finsler import ChannelDissipation, ChannelState
+from finsler.dissipation import ChannelCoefficients
 from finsler.friction import ContactDissipation, ContactState
 from finsler.validation import as_int
 
@@ -73,6 +75,17 @@ class PointContacts:
     lateral: np.ndarray
     law: str | None = None
 
+    @functools.cached_property
+    def _channels(self) -> ChannelCoefficients:
+        """Quadratic drag: the tangential, then normal, channels' coefficients, validated once.
+
+        The hot path then builds its states without validating them again.
+        """
+        return ChannelCoefficients(
+            np.concatenate([self.forward, self.lateral]),
+            np.concatenate([self.backward, self.lateral]),
+        )
+
     @classmethod
     def of(cls, drags, lengths, weights):
         """Contacts of points with ``weights [K]`` on pieces of ``lengths [K]`` with ``drags``."""
@@ -114,11 +127,10 @@ class PointContacts:
                 self.lateral,
                 self.law,
             )
-        return ChannelDissipation(
+        return ChannelDissipation.from_coefficients(
             np.concatenate([tangent_map, normal_map]),
             np.concatenate([tangent_shape, normal_shape]),
-            np.concatenate([self.forward, self.lateral]),
-            np.concatenate([self.backward, self.lateral]),
+            self._channels,
         )
 
     def state(self, tangent_map, normal_map, tangent_rates, normal_rates):
@@ -134,11 +146,10 @@ class PointContacts:
                 self.lateral,
                 self.law,
             )
-        return ChannelState(
+        return ChannelState.from_coefficients(
             np.concatenate([tangent_map, normal_map]),
             np.concatenate([tangent_rates, normal_rates]),
-            np.concatenate([self.forward, self.lateral]),
-            np.concatenate([self.backward, self.lateral]),
+            self._channels,
         )
 
 
