@@ -116,7 +116,7 @@ class FanGrid:
         measures at a shape sum to :math:`2\pi`.
         """
         n_asym = self.patterns.shape[-1]
-        codes = np.sum(self.patterns * (1 << np.arange(n_asym)), axis=-1)  # [..., S]
+        codes = DragPattern(self.patterns).code  # [..., S]
         onehot = codes[..., None] == np.arange(2**n_asym)
         return np.sum(onehot * self.widths[..., None], axis=-2)
 

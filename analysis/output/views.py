@@ -127,8 +127,9 @@ def connection_field(system, alpha1, alpha2, pattern=None) -> ConnectionField:
     else:
         bits = as_pattern_array(pattern, system.direction_dependent.size)
         field = system.connection.cone_map(mesh, bits)
-        what, symbol = f"A_s on the cone {DragPattern(bits).label}", "A^{s}"
-        code = int(np.sum(bits * (1 << np.arange(bits.size))))
+        cone = DragPattern(bits)
+        what, symbol = f"A_s on the cone {cone.label}", "A^{s}"
+        code = int(cone.code)
         in_fan = fan.pattern_measure()[..., code] > 0
     return ConnectionField(a1, a2, np.asarray(field), what, symbol, in_fan)
 

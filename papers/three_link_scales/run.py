@@ -38,6 +38,7 @@ from analysis.optimal import optimize_gait  # noqa: E402
 from analysis.output.height_plots import plot_fan_maps, plot_height_functions  # noqa: E402
 from analysis.output.plots import pattern_label  # noqa: E402
 from analysis.serpenoid import SerpenoidGait  # noqa: E402
+from finsler import DragPattern  # noqa: E402
 from systems import LinkChain, ViscousDrag, purcell, scaled_three_link, scaled_two_link  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -158,7 +159,7 @@ def _plot_fan_examples(system, path):
         fan = fan_grid(system, alpha)
         for i in range(int(fan.n_sectors)):
             lo, hi = np.degrees(fan.boundaries[i]), np.degrees(fan.boundaries[i + 1])
-            code = int(np.sum(fan.patterns[i] * (1 << np.arange(3))))
+            code = int(DragPattern(fan.patterns[i]).code)
             ax.add_patch(Wedge((0, 0), 1.0, lo, hi, color=cmap(code), alpha=0.8))
             mid = np.radians(0.5 * (lo + hi))
             ax.text(
