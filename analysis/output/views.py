@@ -39,7 +39,7 @@ from matplotlib.figure import Figure
 
 from analysis.gaits import AbstractGait
 from analysis.height import HeightFunctions, check_planar, first_harmonic
-from finsler import DragPattern
+from finsler import DragPattern, check_locomotor
 from finsler.pattern import as_pattern_array
 from finsler.validation import as_float_array, as_grid_axis, as_int
 
@@ -233,8 +233,7 @@ def indicatrix(system, alpha, n_directions: int = 181):
     -------
     ndarray, shape=[..., n_directions, 2]
     """
-    if getattr(system, "shape_dim", None) != 2:
-        raise ValueError("system must have a 2-D shape space")
+    check_locomotor(system, shape_dim=2)
     alpha = as_float_array(alpha, "alpha", trailing=2)
     n = as_int(n_directions, "n_directions", 3)
     phi = 2 * np.pi * np.arange(n) / n
